@@ -1,0 +1,3 @@
+sightline_add_library(geometry
+  SOURCES pose2.cc pose3.cc random.cc error.cc occupancy_map.cc
+  DEPS Eigen3::Eigen)

@@ -1,0 +1,279 @@
+#include "frontends/io/text_io.h"
+
+#include <zlib.h>
+
+#include <cerrno>
+#include <charconv>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+
+namespace sightline::io {
+
+namespace {
+std::string Quote(std::string_view s) {
+  constexpr size_t kMax = 40;
+  std::string out = "'";
+  out += s.size() > kMax ? std::string(s.substr(0, kMax)) + "..." : std::string(s);
+  return out + "'";
+}
+}  // namespace
+
+// ---------------------------------------------------------------- LineReader
+
+LineReader::LineReader(const std::string& path) : path_(path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw InputError(path, 0, "is a directory");
+  gz_ = gzopen(path.c_str(), "rb");
+  if (gz_ == nullptr) throw InputError(path, 0, std::string("cannot open: ") + std::strerror(errno));
+  gzbuffer(static_cast<gzFile>(gz_), 1 << 17);
+}
+
+LineReader::~LineReader() {
+  if (gz_ != nullptr) gzclose(static_cast<gzFile>(gz_));
+}
+
+bool LineReader::Next(std::string* line) {
+  line->clear();
+  gzFile gz = static_cast<gzFile>(gz_);
+  char buf[8192];
+  bool got_any = false;
+  while (true) {
+    if (gzgets(gz, buf, sizeof(buf)) == nullptr) {
+      int err = 0;
+      const char* msg = gzerror(gz, &err);
+      if (err != Z_OK && err != Z_STREAM_END) {
+        ++line_number_;
+        Fail(std::string("read error (truncated or corrupt file?): ") + msg);
+      }
+      break;
+    }
+    got_any = true;
+    const size_t n = std::strlen(buf);
+    if (n + 1 < sizeof(buf) && !gzeof(gz) && (n == 0 || buf[n - 1] != '\n')) {
+      // gzgets stopped early without a newline and not at EOF: a NUL byte.
+      ++line_number_;
+      Fail("contains a NUL byte (binary file?)");
+    }
+    line->append(buf, n);
+    if (n > 0 && buf[n - 1] == '\n') break;
+  }
+  if (!got_any) return false;
+  ++line_number_;
+  unterminated_ = line->empty() || line->back() != '\n';
+  while (!line->empty() && (line->back() == '\n' || line->back() == '\r')) line->pop_back();
+  return true;
+}
+
+void LineReader::Fail(const std::string& problem) const {
+  throw InputError(path_, line_number_, problem);
+}
+
+std::string ReadTextFile(const std::string& path) {
+  LineReader reader(path);
+  std::string all, line;
+  while (reader.Next(&line)) {
+    all += line;
+    all += '\n';
+  }
+  return all;
+}
+
+// ------------------------------------------------------------------ fields
+
+std::vector<std::string_view> SplitFields(std::string_view line) {
+  std::vector<std::string_view> out;
+  size_t i = 0;
+  while (i < line.size()) {
+    while (i < line.size() && (line[i] == ' ' || line[i] == '\t')) ++i;
+    const size_t start = i;
+    while (i < line.size() && line[i] != ' ' && line[i] != '\t') ++i;
+    if (i > start) out.push_back(line.substr(start, i - start));
+  }
+  return out;
+}
+
+bool IsBlankOrComment(std::string_view line) {
+  for (char c : line) {
+    if (c == ' ' || c == '\t' || c == '\r') continue;
+    return c == '#';
+  }
+  return true;
+}
+
+bool ParseDouble(std::string_view token, double* out) {
+  if (!token.empty() && token.front() == '+') token.remove_prefix(1);
+  if (token.empty()) return false;
+  const char* end = token.data() + token.size();
+  auto [ptr, ec] = std::from_chars(token.data(), end, *out);
+  if (ec == std::errc::result_out_of_range) {
+    // from_chars reports overflow and underflow alike; decide which.
+    *out = std::strtod(std::string(token).c_str(), nullptr);
+    return ptr == end;
+  }
+  return ec == std::errc() && ptr == end;
+}
+
+bool ParseInt(std::string_view token, long long* out) {
+  if (!token.empty() && token.front() == '+') token.remove_prefix(1);
+  if (token.empty()) return false;
+  const char* end = token.data() + token.size();
+  auto [ptr, ec] = std::from_chars(token.data(), end, *out);
+  return ec == std::errc() && ptr == end;
+}
+
+FieldCursor::FieldCursor(const std::vector<std::string_view>& fields, std::string file, int line,
+                         std::string record, size_t first)
+    : fields_(fields),
+      file_(std::move(file)),
+      line_(line),
+      record_(std::move(record)),
+      pos_(first) {}
+
+void FieldCursor::Fail(const std::string& problem) const {
+  throw InputError(file_, line_, record_ + ": " + problem);
+}
+
+std::string_view FieldCursor::Take(const std::string& name) {
+  if (pos_ >= fields_.size()) {
+    Fail("line ends after " + std::to_string(fields_.size()) + " fields, expected field " +
+         std::to_string(pos_ + 1) + " (" + name + ") (truncated line?)");
+  }
+  return fields_[pos_++];
+}
+
+double FieldCursor::AnyDouble(const std::string& name) {
+  const std::string_view t = Take(name);
+  double v;
+  if (!ParseDouble(t, &v)) {
+    Fail("field " + std::to_string(pos_) + " (" + name + "): " + Quote(t) + " is not a number");
+  }
+  return v;
+}
+
+double FieldCursor::Finite(const std::string& name) {
+  const double v = AnyDouble(name);
+  if (!std::isfinite(v)) {
+    Fail("field " + std::to_string(pos_) + " (" + name + "): " + Quote(fields_[pos_ - 1]) +
+         " is not a finite number");
+  }
+  return v;
+}
+
+double FieldCursor::Positive(const std::string& name) {
+  const double v = Finite(name);
+  if (!(v > 0.0)) {
+    Fail("field " + std::to_string(pos_) + " (" + name + "): " + Quote(fields_[pos_ - 1]) +
+         " must be > 0");
+  }
+  return v;
+}
+
+long long FieldCursor::Integer(const std::string& name) {
+  const std::string_view t = Take(name);
+  long long v;
+  if (!ParseInt(t, &v)) {
+    Fail("field " + std::to_string(pos_) + " (" + name + "): " + Quote(t) +
+         " is not an integer");
+  }
+  return v;
+}
+
+long long FieldCursor::IntegerIn(const std::string& name, long long lo, long long hi) {
+  const long long v = Integer(name);
+  if (v < lo || v > hi) {
+    Fail("field " + std::to_string(pos_) + " (" + name + "): " + std::to_string(v) +
+         " is outside [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+  }
+  return v;
+}
+
+std::string FieldCursor::Word(const std::string& name) { return std::string(Take(name)); }
+
+void FieldCursor::ExpectEnd() const {
+  if (pos_ != fields_.size()) {
+    Fail("expected " + std::to_string(pos_) + " fields, found " + std::to_string(fields_.size()) +
+         " (extra field " + Quote(fields_[pos_]) + ")");
+  }
+}
+
+// ------------------------------------------------------------------ output
+
+std::string FormatDouble(double v) {
+  char buf[64];
+  auto [ptr, ec] = std::to_chars(buf, buf + sizeof(buf), v);
+  return ec == std::errc() ? std::string(buf, ptr) : std::string("nan");
+}
+
+std::string FormatFixed(double v, int decimals) {
+  char buf[64];
+  std::snprintf(buf, sizeof(buf), "%.*f", decimals, v);
+  return buf;
+}
+
+TextWriter::TextWriter(const std::string& path) : path_(path), tmp_path_(path + ".tmp") {
+  const bool gz = path.size() > 3 && path.compare(path.size() - 3, 3, ".gz") == 0;
+  if (gz) {
+    gz_ = gzopen(tmp_path_.c_str(), "wb6");
+    if (gz_ == nullptr) {
+      throw InputError(path, 0, std::string("cannot write: ") + std::strerror(errno));
+    }
+  } else {
+    file_ = std::fopen(tmp_path_.c_str(), "wb");
+    if (file_ == nullptr) {
+      throw InputError(path, 0, std::string("cannot write: ") + std::strerror(errno));
+    }
+  }
+}
+
+TextWriter::~TextWriter() {
+  if (committed_) return;
+  if (file_ != nullptr) std::fclose(file_);
+  if (gz_ != nullptr) gzclose(static_cast<gzFile>(gz_));
+  std::remove(tmp_path_.c_str());
+}
+
+void TextWriter::Write(std::string_view text) {
+  if (text.empty()) return;
+  bool ok;
+  if (gz_ != nullptr) {
+    ok = gzwrite(static_cast<gzFile>(gz_), text.data(), static_cast<unsigned>(text.size())) ==
+         static_cast<int>(text.size());
+  } else {
+    ok = std::fwrite(text.data(), 1, text.size(), file_) == text.size();
+  }
+  if (!ok) throw InputError(path_, 0, "write failed (disk full?)");
+}
+
+void TextWriter::Commit() {
+  if (committed_) return;
+  bool ok = true;
+  if (gz_ != nullptr) {
+    ok = gzclose(static_cast<gzFile>(gz_)) == Z_OK;
+    gz_ = nullptr;
+  } else {
+    ok = std::fclose(file_) == 0;
+    file_ = nullptr;
+  }
+  if (!ok) throw InputError(path_, 0, "write failed while closing (disk full?)");
+  if (std::rename(tmp_path_.c_str(), path_.c_str()) != 0) {
+    throw InputError(path_, 0, std::string("cannot rename temporary file: ") +
+                                   std::strerror(errno));
+  }
+  committed_ = true;
+}
+
+void EnsureDirectory(const std::string& dir) {
+  if (dir.empty()) return;
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw InputError(dir, 0, "cannot create directory: " + ec.message());
+}
+
+std::string ResolveRelativeTo(const std::string& file, const std::string& relative) {
+  const std::filesystem::path rel(relative);
+  if (rel.is_absolute()) return relative;
+  return (std::filesystem::path(file).parent_path() / rel).lexically_normal().string();
+}
+
+}  // namespace sightline::io

@@ -1,0 +1,3 @@
+sightline_add_library(sim
+  SOURCES simulator.cc world_gen.cc
+  DEPS sightline::geometry sightline::sensors)

@@ -1,0 +1,30 @@
+// Generated test buildings: a corridor without loops (like the building-79
+// experiment of Stachniss et al. 2005, Fig. 6) and a single loop (their
+// Fig. 1/7 situation), as occupancy maps with cameras on the walls.
+#ifndef SIGHTLINE_FRONTENDS_SIM_WORLD_GEN_H_
+#define SIGHTLINE_FRONTENDS_SIM_WORLD_GEN_H_
+
+#include <string>
+
+#include "frontends/sensors/world.h"
+
+namespace sightline::sim {
+
+struct GeneratedWorldOptions {
+  enum class Kind { kCorridor, kLoop } kind = Kind::kCorridor;
+  double resolution_m = 0.05;
+  double corridor_width_m = 2.0;
+  double length_m = 40.0;       // corridor length, or loop outer side
+  double loop_height_m = 14.0;  // loop outer height (loop only)
+  double wall_thickness_m = 0.2;
+  double camera_spacing_m = 8.0;  // along the corridor walls
+  double camera_height_m = 2.5;
+};
+
+// The map and a default sensor setup (laser, target, cameras every
+// camera_spacing_m, alternating walls, looking along the corridor).
+World GenerateWorld(const GeneratedWorldOptions& options);
+
+}  // namespace sightline::sim
+
+#endif  // SIGHTLINE_FRONTENDS_SIM_WORLD_GEN_H_

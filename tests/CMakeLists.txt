@@ -1,0 +1,9 @@
+include(GoogleTest)
+add_library(sightline_test_support STATIC support/test_support.cc)
+target_link_libraries(sightline_test_support PUBLIC sightline_options sightline::geometry
+                      GTest::gtest)
+
+add_subdirectory(estimation/geometry)
+add_subdirectory(frontends/io)
+add_subdirectory(frontends/sim)
+add_subdirectory(tools)

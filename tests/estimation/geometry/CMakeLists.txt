@@ -1,0 +1,1 @@
+sightline_add_test(geometry_test geometry_test.cc DEPS sightline::geometry)

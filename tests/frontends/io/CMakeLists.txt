@@ -1,0 +1,8 @@
+sightline_add_test(text_io_test text_io_test.cc DEPS sightline::io)
+sightline_add_test(carmen_test carmen_test.cc DEPS sightline::io)
+sightline_add_test(tum_test tum_test.cc DEPS sightline::io)
+sightline_add_test(path_file_test path_file_test.cc DEPS sightline::io)
+sightline_add_test(g2o_test g2o_test.cc DEPS sightline::io)
+sightline_add_test(map_server_test map_server_test.cc DEPS sightline::io)
+sightline_add_test(world_file_test world_file_test.cc DEPS sightline::io sightline::sim)
+sightline_add_test(cameras_yaml_test cameras_yaml_test.cc DEPS sightline::io)

@@ -1,0 +1,1 @@
+// Placeholder: written by the component's author.

@@ -1,0 +1,13 @@
+# The command-line tool. Config and file parsing happen at this edge; the
+# command implementations are a library so tests can drive them in-process.
+sightline_add_library(cli
+  SOURCES
+    command.cc
+    progress.cc
+    cmd_simulate.cc
+    cmd_world.cc
+    cmd_check.cc
+    cmd_planned.cc
+  DEPS sightline::io sightline::sim CLI11::CLI11 nlohmann_json::nlohmann_json)
+add_executable(sightline main.cc)
+target_link_libraries(sightline PRIVATE sightline::cli)

@@ -1,0 +1,94 @@
+// Subcommands whose implementation belongs to a later issue. Each already has
+// its final name, options and --help so scripts can be written against it;
+// running one answers "not built yet" with exit code 3.
+#include <iostream>
+
+#include "tools/sightline/command.h"
+
+namespace sightline::cli {
+
+namespace {
+struct Planned {
+  const char* name;
+  const char* description;
+  const char* issue;
+};
+
+CommandRunner NotBuilt(const std::string& name, const std::string& issue) {
+  return [name, issue]() {
+    std::cerr << "sightline " << name << ": not built yet (planned in " << issue << ")\n";
+    return static_cast<int>(kExitNotBuilt);
+  };
+}
+}  // namespace
+
+void AddPlannedCommands(CLI::App* app, CommandRunner* selected) {
+  // Option sets are declared so that --help documents the planned interface;
+  // the values are parsed and ignored until the command exists.
+  static std::string s1, s2, s3, s4, s5;
+  static int n1 = 0, n2 = 0;
+  static double d1 = 0.0;
+  static std::vector<std::string> files;
+
+  CLI::App* slam = AddCommand(app, "slam", "RBPF occupancy-grid SLAM on a CARMEN log or run log",
+                              selected, NotBuilt("slam", "issue #3"));
+  slam->add_option("--log", s1, "CARMEN log or run log (.gz ok)")->required();
+  slam->add_option("--particles", n1, "number of particles");
+  slam->add_option("--seed", n2, "random seed");
+  slam->add_option("--threads", d1, "worker threads (results do not depend on it)");
+  slam->add_option("--out", s2, "output directory")->required();
+
+  CLI::App* eval = AddCommand(app, "eval", "accuracy metrics", selected,
+                              NotBuilt("eval", "issue #3"));
+  CLI::App* rel = eval->add_subcommand("relations", "Kümmerle et al. 2009 relation metric");
+  rel->add_option("--trajectory", s1, "estimated trajectory (TUM or CARMEN)")->required();
+  rel->add_option("--relations", s2, "relations file")->required();
+  eval->require_subcommand(1);
+
+  CLI::App* detect = AddCommand(app, "detect", "detect AprilTags in an image, print JSON",
+                                selected, NotBuilt("detect", "issue #4"));
+  detect->add_option("--image", s1, "image file")->required();
+  detect->add_option("--family", s2, "tag family (default tag36h11)");
+
+  CLI::App* intr = AddCommand(app, "intrinsics", "intrinsic calibration from images", selected,
+                              NotBuilt("intrinsics", "issue #4"));
+  intr->add_option("--images", files, "calibration images")->required();
+  intr->add_option("--board", s1, "chessboard:COLSxROWS:SQUARE_M or target:WORLD");
+  intr->add_option("--out", s2, "camera YAML to write");
+
+  CLI::App* calib = AddCommand(app, "calibrate",
+                               "offline camera-network calibration from a run log", selected,
+                               NotBuilt("calibrate", "issue #4"));
+  calib->add_option("--log", s1, "run log")->required();
+  calib->add_option("--out", s2, "output directory")->required();
+
+  CLI::App* pg = AddCommand(app, "posegraph", "solve a g2o pose graph with Ceres", selected,
+                            NotBuilt("posegraph", "issue #5"));
+  pg->add_option("--g2o", s1, "input g2o file")->required();
+  pg->add_option("--init", s2, "odometry|chordal|file");
+  pg->add_option("--cost", s3, "mahalanobis|sesync");
+  pg->add_option("--out", s4, "output g2o file");
+
+  CLI::App* cc = AddCommand(app, "crosscheck", "compare EKF, RBPF and smoother on a run log",
+                            selected, NotBuilt("crosscheck", "issue #5"));
+  cc->add_option("--log", s1, "run log")->required();
+  cc->add_option("--out", s2, "output directory")->required();
+
+  CLI::App* ex = AddCommand(app, "explore", "the online exploration loop", selected,
+                            NotBuilt("explore", "issue #6"));
+  ex->add_option("--world", s1, "world file")->required();
+  ex->add_option("--strategy", s2,
+                 "infogain|astar|dfs|return-to-origin|return-to-nearest|nearest-frontier");
+  ex->add_option("--alpha", d1, "cost weight");
+  ex->add_option("--seed", n1, "random seed");
+  ex->add_option("--max-distance", n2, "stop after this many metres");
+  ex->add_option("--out", s3, "output directory")->required();
+
+  CLI::App* rep = AddCommand(app, "report", "strategy comparison reports", selected,
+                             NotBuilt("report", "issue #7"));
+  rep->add_option("--suite", s1, "meger2008|stachniss2005|strategies");
+  rep->add_option("--out", s2, "output directory");
+  rep->add_option("--shard", s5, "K/N: run one slice of the trials");
+}
+
+}  // namespace sightline::cli

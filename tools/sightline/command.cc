@@ -1,0 +1,52 @@
+#include "tools/sightline/command.h"
+
+#include <iostream>
+
+#include "estimation/geometry/error.h"
+
+namespace sightline::cli {
+
+CLI::App* AddCommand(CLI::App* app, const std::string& name, const std::string& description,
+                     CommandRunner* selected, CommandRunner run) {
+  CLI::App* sub = app->add_subcommand(name, description);
+  sub->callback([selected, run = std::move(run)]() { *selected = run; });
+  return sub;
+}
+
+int RunSightline(int argc, char** argv) {
+  CLI::App app{
+      "sightline: uncertainty-aware exploration. Maps a building with an RBPF, calibrates its\n"
+      "camera network with an EKF and a Ceres smoother, and chooses where to drive next."};
+  app.name("sightline");
+  app.set_version_flag("--version", std::string("sightline ") + SIGHTLINE_VERSION);
+  app.require_subcommand(1);
+  CommandRunner selected;
+  AddSimulateCommand(&app, &selected);
+  AddWorldCommand(&app, &selected);
+  AddCheckCommand(&app, &selected);
+  AddPlannedCommands(&app, &selected);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);
+    return kExitUsage;
+  }
+  if (!selected) return kExitUsage;
+  try {
+    return selected();
+  } catch (const InputError& e) {
+    std::cerr << "sightline: error: " << e.what() << "\n";
+    return kExitInputError;
+  } catch (const std::exception& e) {
+    std::cerr << "sightline: error: " << e.what() << "\n";
+    return kExitFailure;
+  }
+}
+
+}  // namespace sightline::cli

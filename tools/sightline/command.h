@@ -1,0 +1,39 @@
+// How subcommands plug into the `sightline` tool: each cmd_*.cc defines one
+// Add*Command that registers a CLI11 subcommand and the function that runs
+// it. Commands return an exit code; bad user data is reported by throwing
+// sightline::InputError, which main() prints to stderr (exit 1).
+#ifndef SIGHTLINE_TOOLS_SIGHTLINE_COMMAND_H_
+#define SIGHTLINE_TOOLS_SIGHTLINE_COMMAND_H_
+
+#include <CLI/CLI.hpp>
+#include <functional>
+#include <string>
+
+namespace sightline::cli {
+
+enum ExitCode : int {
+  kExitOk = 0,
+  kExitInputError = 1,  // bad input data or file
+  kExitUsage = 2,       // bad command line (CLI11)
+  kExitNotBuilt = 3,    // subcommand planned but not implemented yet
+  kExitFailure = 4,     // the job ran but failed (e.g. did not converge)
+};
+
+using CommandRunner = std::function<int()>;
+
+// Registers 'name' on 'app' and wires 'run' to be called when it is chosen.
+CLI::App* AddCommand(CLI::App* app, const std::string& name, const std::string& description,
+                     CommandRunner* selected, CommandRunner run);
+
+void AddSimulateCommand(CLI::App* app, CommandRunner* selected);
+void AddWorldCommand(CLI::App* app, CommandRunner* selected);
+void AddCheckCommand(CLI::App* app, CommandRunner* selected);
+// Subcommands later issues fill in; they answer "not built yet" (exit 3).
+void AddPlannedCommands(CLI::App* app, CommandRunner* selected);
+
+// Builds the whole tool; main() and the CLI tests call it.
+int RunSightline(int argc, char** argv);
+
+}  // namespace sightline::cli
+
+#endif  // SIGHTLINE_TOOLS_SIGHTLINE_COMMAND_H_
