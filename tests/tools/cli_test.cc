@@ -1,1 +1,127 @@
-// Placeholder
+// Drives the `sightline` tool in-process, as a user would from the shell.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "frontends/io/carmen.h"
+#include "tests/support/test_support.h"
+#include "tools/sightline/command.h"
+
+namespace sightline::cli {
+namespace {
+
+struct Result {
+  int code;
+  std::string out;
+  std::string err;
+};
+
+Result Run(std::vector<std::string> args) {
+  args.insert(args.begin(), "sightline");
+  std::vector<char*> argv;
+  for (std::string& a : args) argv.push_back(a.data());
+  std::ostringstream out, err;
+  std::streambuf* old_out = std::cout.rdbuf(out.rdbuf());
+  std::streambuf* old_err = std::cerr.rdbuf(err.rdbuf());
+  const int code = RunSightline(static_cast<int>(argv.size()), argv.data());
+  std::cout.rdbuf(old_out);
+  std::cerr.rdbuf(old_err);
+  return {code, out.str(), err.str()};
+}
+
+const std::vector<std::string> kCommands = {"simulate", "world",   "check",      "slam",
+                                            "eval",     "detect",  "intrinsics", "calibrate",
+                                            "posegraph", "crosscheck", "explore", "report"};
+
+TEST(Cli, HelpListsEverySubcommand) {
+  const Result r = Run({"--help"});
+  EXPECT_EQ(r.code, 0);
+  for (const std::string& c : kCommands) EXPECT_NE(r.out.find(c), std::string::npos) << c;
+}
+
+TEST(Cli, EverySubcommandHasHelp) {
+  for (const std::string& c : kCommands) {
+    const Result r = Run({c, "--help"});
+    EXPECT_EQ(r.code, 0) << c;
+    EXPECT_NE(r.out.find("Usage"), std::string::npos) << c << ": " << r.out;
+  }
+}
+
+TEST(Cli, UnknownSubcommandAndMissingOptionAreUsageErrors) {
+  EXPECT_EQ(Run({"fly"}).code, kExitUsage);
+  EXPECT_EQ(Run({}).code, kExitUsage);
+  const Result r = Run({"simulate", "--seed", "3"});
+  EXPECT_EQ(r.code, kExitUsage);
+  EXPECT_NE(r.err.find("--world"), std::string::npos) << r.err;
+}
+
+TEST(Cli, PlannedCommandsSayNotBuiltYet) {
+  const Result r = Run({"posegraph", "--g2o", "x.g2o"});
+  EXPECT_EQ(r.code, kExitNotBuilt);
+  EXPECT_NE(r.err.find("not built yet"), std::string::npos);
+}
+
+TEST(Cli, CheckReportsFileLineAndProblem) {
+  const std::string bad = testing::WriteScratchFile(
+      "bad.g2o", "VERTEX_SE2 0 0 0 0\nVERTEX_SE2 1 1 0 0\nEDGE_SE2 0 1 1 0 0 1 0 0 1 0\n");
+  const Result r = Run({"check", bad});
+  EXPECT_EQ(r.code, kExitInputError);
+  EXPECT_NE(r.err.find(bad + ":3:"), std::string::npos) << r.err;
+  const Result ok = Run({"check", testing::DataPath("maps/hospital/hospital.yaml")});
+  EXPECT_EQ(ok.code, 0) << ok.err;
+  const auto j = nlohmann::json::parse(ok.out);
+  EXPECT_EQ(j[0]["format"], "map");
+  EXPECT_EQ(j[0]["cells"][0], 531);
+}
+
+TEST(Cli, GenerateWorldThenSimulateWritesLogAndTruth) {
+  const std::string dir = testing::ScratchDir();
+  const Result g = Run({"world", "generate", "--kind", "loop", "--out", dir + "/loop"});
+  ASSERT_EQ(g.code, 0) << g.err;
+  const Result info = Run({"world", "info", dir + "/loop/world.yaml"});
+  ASSERT_EQ(info.code, 0) << info.err;
+  const auto world = nlohmann::json::parse(info.out);
+  ASSERT_GT(world["cameras"].size(), 0u);
+
+  // A short drive from the start pose along the loop's first corridor.
+  const double x0 = world["start"][0], y0 = world["start"][1], yaw0 = world["start"][2];
+  std::ofstream(dir + "/path.txt") << "# test path\n"
+                                   << x0 + 4.0 * std::cos(yaw0) << " "
+                                   << y0 + 4.0 * std::sin(yaw0) << "\n";
+  const std::string log_path = dir + "/out/run.log";
+  const Result s = Run({"simulate", "--world", dir + "/loop/world.yaml", "--path",
+                        dir + "/path.txt", "--seed", "5", "--out", log_path});
+  ASSERT_EQ(s.code, 0) << s.err;
+  const auto summary = nlohmann::json::parse(s.out);
+  EXPECT_NEAR(summary["distance_m"].get<double>(), 4.0, 0.05);
+  EXPECT_GT(summary["scans"].get<int>(), 0);
+  for (const char* f : {"run.truth.tum", "run.odom.tum", "run.cameras_true.yaml"}) {
+    EXPECT_TRUE(std::filesystem::exists(dir + "/out/" + f)) << f;
+  }
+  const RunLog log = io::ReadCarmenLog(log_path);
+  EXPECT_EQ(log.scans.size(), summary["scans"].get<size_t>());
+  EXPECT_EQ(log.detections.size(), summary["detections"].get<size_t>());
+  EXPECT_EQ(log.true_camera_poses.size(), world["cameras"].size());
+}
+
+TEST(Cli, SimulateIntoAWallKeepsTheRunSoFar) {
+  const std::string dir = testing::ScratchDir();
+  ASSERT_EQ(Run({"world", "generate", "--kind", "corridor", "--out", dir + "/c"}).code, 0);
+  const auto world = nlohmann::json::parse(Run({"world", "info", dir + "/c/world.yaml"}).out);
+  const double x0 = world["start"][0], y0 = world["start"][1];
+  // First waypoint is fine, the second is 50 m sideways: through a wall.
+  std::ofstream(dir + "/path.txt") << x0 + 1.0 << " " << y0 << "\n"
+                                   << x0 + 1.0 << " " << y0 + 50.0 << "\n";
+  const Result s = Run({"simulate", "--world", dir + "/c/world.yaml", "--path",
+                        dir + "/path.txt", "--out", dir + "/run.log"});
+  EXPECT_EQ(s.code, kExitInputError);
+  EXPECT_NE(s.err.find("waypoint 2"), std::string::npos) << s.err;
+  const RunLog log = io::ReadCarmenLog(dir + "/run.log");
+  EXPECT_GT(log.odometry.size(), 5u);
+}
+
+}  // namespace
+}  // namespace sightline::cli

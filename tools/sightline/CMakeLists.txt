@@ -8,6 +8,6 @@ sightline_add_library(cli
     cmd_world.cc
     cmd_check.cc
     cmd_planned.cc
-  DEPS sightline::io sightline::sim CLI11::CLI11 nlohmann_json::nlohmann_json)
+  DEPS sightline::io sightline::sim yaml-cpp CLI11::CLI11 nlohmann_json::nlohmann_json)
 add_executable(sightline main.cc)
 target_link_libraries(sightline PRIVATE sightline::cli)
