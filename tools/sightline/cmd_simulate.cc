@@ -8,6 +8,7 @@
 #include "frontends/io/cameras_yaml.h"
 #include "frontends/io/carmen.h"
 #include "frontends/io/path_file.h"
+#include "frontends/io/text_io.h"
 #include "frontends/io/tum.h"
 #include "frontends/io/world_file.h"
 #include "frontends/sim/simulator.h"

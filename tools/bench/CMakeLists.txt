@@ -1,0 +1,8 @@
+# Google Benchmark targets; `make bench` runs them and keeps the results in
+# tools/bench/results/ (never timed assertions in unit tests: STYLE.md 9).
+add_executable(bench_io bench_io.cc)
+target_link_libraries(bench_io PRIVATE sightline::io benchmark::benchmark)
+target_compile_definitions(bench_io PRIVATE SIGHTLINE_DATA_DIR="${SIGHTLINE_DATA_DIR}")
+add_executable(bench_sim bench_sim.cc)
+target_link_libraries(bench_sim PRIVATE sightline::sim sightline::io benchmark::benchmark)
+target_compile_definitions(bench_sim PRIVATE SIGHTLINE_DATA_DIR="${SIGHTLINE_DATA_DIR}")
