@@ -32,7 +32,7 @@ function(sightline_add_test name source)
   add_executable(${name} ${source})
   target_link_libraries(${name} PRIVATE sightline_options sightline_test_support ${ARG_DEPS}
                         GTest::gtest GTest::gtest_main)
-  gtest_discover_tests(${name} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+  gtest_discover_tests(${name} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} TEST_PREFIX "${name}."
                        PROPERTIES ENVIRONMENT "SIGHTLINE_DATA_DIR=${SIGHTLINE_DATA_DIR}"
                        DISCOVERY_TIMEOUT 60)
 endfunction()
