@@ -36,10 +36,24 @@ LineReader::~LineReader() {
 bool LineReader::Next(std::string* line) {
   line->clear();
   gzFile gz = static_cast<gzFile>(gz_);
-  char buf[8192];
-  bool got_any = false;
-  while (true) {
-    if (gzgets(gz, buf, sizeof(buf)) == nullptr) {
+  // Refill buffer_ until it holds a whole line (or the file ends).
+  size_t newline = buffer_.find('\n', buffer_pos_);
+  while (newline == std::string::npos && !eof_) {
+    if (buffer_pos_ > 0) {
+      buffer_.erase(0, buffer_pos_);
+      buffer_pos_ = 0;
+    }
+    char chunk[1 << 16];
+    const int n = gzread(gz, chunk, sizeof(chunk));
+    if (n < 0) {
+      int err = 0;
+      const char* msg = gzerror(gz, &err);
+      ++line_number_;
+      Fail(std::string("read error (truncated or corrupt file?): ") + msg);
+    }
+    if (n == 0) {
+      eof_ = true;
+      // zlib reports a gzip stream cut short only through gzerror.
       int err = 0;
       const char* msg = gzerror(gz, &err);
       if (err != Z_OK && err != Z_STREAM_END) {
@@ -48,20 +62,18 @@ bool LineReader::Next(std::string* line) {
       }
       break;
     }
-    got_any = true;
-    const size_t n = std::strlen(buf);
-    if (n + 1 < sizeof(buf) && !gzeof(gz) && (n == 0 || buf[n - 1] != '\n')) {
-      // gzgets stopped early without a newline and not at EOF: a NUL byte.
-      ++line_number_;
-      Fail("contains a NUL byte (binary file?)");
-    }
-    line->append(buf, n);
-    if (n > 0 && buf[n - 1] == '\n') break;
+    const size_t old_size = buffer_.size();
+    buffer_.append(chunk, static_cast<size_t>(n));
+    newline = buffer_.find('\n', old_size);
   }
-  if (!got_any) return false;
+  if (buffer_pos_ >= buffer_.size()) return false;
+  const size_t end = newline == std::string::npos ? buffer_.size() : newline;
+  line->assign(buffer_, buffer_pos_, end - buffer_pos_);
+  unterminated_ = newline == std::string::npos;
+  buffer_pos_ = newline == std::string::npos ? buffer_.size() : newline + 1;
   ++line_number_;
-  unterminated_ = line->empty() || line->back() != '\n';
-  while (!line->empty() && (line->back() == '\n' || line->back() == '\r')) line->pop_back();
+  if (line->find('\0') != std::string::npos) Fail("contains a NUL byte (binary file?)");
+  while (!line->empty() && line->back() == '\r') line->pop_back();
   return true;
 }
 

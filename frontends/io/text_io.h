@@ -37,6 +37,9 @@ class LineReader {
  private:
   std::string path_;
   void* gz_ = nullptr;  // gzFile
+  std::string buffer_;     // decompressed bytes not yet returned
+  size_t buffer_pos_ = 0;  // start of the next line in buffer_
+  bool eof_ = false;
   int line_number_ = 0;
   bool unterminated_ = false;
 };

@@ -104,6 +104,11 @@ TEST(LineReaderTest, RejectsNulByteNamingTheLine) {
   EXPECT_TRUE(ThrowsInputError([&] { ReadAllLines(path); }, {path, ":2:", "NUL byte"}));
 }
 
+TEST(LineReaderTest, RejectsNulByteInUnterminatedLastLine) {
+  const std::string path = WriteScratchFile("nul_end.txt", std::string("good\nba\0d", 9));
+  EXPECT_TRUE(ThrowsInputError([&] { ReadAllLines(path); }, {path, ":2:", "NUL byte"}));
+}
+
 TEST(LineReaderTest, MissingFileAndDirectoryThrow) {
   const std::string dir = ScratchDir();
   EXPECT_TRUE(ThrowsInputError([&] { LineReader r(dir + "/missing.txt"); },
