@@ -4,6 +4,8 @@ namespace sightline {
 
 double NormalizeAngle(double angle_rad) {
   if (!std::isfinite(angle_rad)) return angle_rad;
+  // Angles already in range come back bit-identical (exact file round trips).
+  if (angle_rad >= -M_PI && angle_rad < M_PI) return angle_rad;
   double a = std::fmod(angle_rad + M_PI, 2.0 * M_PI);
   if (a < 0.0) a += 2.0 * M_PI;
   return a - M_PI;

@@ -44,8 +44,12 @@ LoadedMap ReadMapServer(const std::string& yaml_path);
 // Writes 'yaml_path' and an image next to it (same stem, .pgm), trinary:
 // free 254, occupied 0, unknown 205 (map_saver's values), with the given
 // thresholds in the YAML. The map's values are classified with them.
+// Throws InputError for thresholds under which the file would not read back
+// to the same classes: pixel 205 is p = 50/255 = 0.19608, so free_thresh
+// must not exceed that (ROS 1 map_saver's 0.196; nav2's 0.25 would read
+// every unknown cell back as free).
 void WriteMapServer(const OccupancyMap& map, const std::string& yaml_path,
-                    double occupied_thresh = 0.65, double free_thresh = 0.25);
+                    double occupied_thresh = 0.65, double free_thresh = 0.196);
 
 // Lower-level PGM access (8-bit, P5 binary or P2 ASCII; row 0 = top).
 struct GrayImage {
