@@ -61,13 +61,28 @@ class Simulator {
  private:
   void Step(double v_mps, double w_radps, double dt_s);
   void EmitSensors();
+  void TurnTo(double yaw_rad);
+  void DriveTo(const Eigen::Vector2d& position_m);
+  // Throws InputError when the robot disc swept from the current position to
+  // 'to' leaves free space ('index' is the waypoint's, for the message).
+  void CheckSegment(const Eigen::Vector2d& to, size_t index, size_t count) const;
 
   World world_;
   SimulatorOptions options_;
   Rng rng_;
+  // One stream per sensor (forked from rng_; cameras by a hash of their id),
+  // so that turning a sensor off or adding a camera does not change the noise
+  // any other sensor draws.
+  Rng odometry_rng_;
+  Rng laser_rng_;
+  std::vector<Rng> camera_rngs_;  // parallel to world_.cameras
+  // Per camera of world_: the box of undistorted normalized image coordinates
+  // the image covers (min x, min y, max x, max y); see VisibleCorners.
+  std::vector<Eigen::Vector4d> undistorted_extents_;
   Pose2 pose_map_robot_;
   Pose2 pose_odom_robot_;
   double time_s_ = 0.0;
+  int64_t steps_ = 0;  // time_s_ = start_time_s + steps_ * dt_s, free of drift
   double distance_m_ = 0.0;
   double next_scan_s_ = 0.0;
   double next_camera_s_ = 0.0;

@@ -19,10 +19,13 @@ struct GeneratedWorldOptions {
   double wall_thickness_m = 0.2;
   double camera_spacing_m = 8.0;  // along the corridor walls
   double camera_height_m = 2.5;
+  // Returns false and says why for sizes that cannot make the building.
+  bool IsValid(std::string* why) const;
 };
 
 // The map and a default sensor setup (laser, target, cameras every
-// camera_spacing_m, alternating walls, looking along the corridor).
+// camera_spacing_m, alternating walls, looking along the corridor). Throws
+// InputError for invalid options.
 World GenerateWorld(const GeneratedWorldOptions& options);
 
 }  // namespace sightline::sim

@@ -19,7 +19,7 @@ struct Result {
   std::string err;
 };
 
-Result Run(std::vector<std::string> args) {
+Result RunCli(std::vector<std::string> args) {
   args.insert(args.begin(), "sightline");
   std::vector<char*> argv;
   for (std::string& a : args) argv.push_back(a.data());
@@ -37,29 +37,29 @@ const std::vector<std::string> kCommands = {"simulate", "world",   "check",     
                                             "posegraph", "crosscheck", "explore", "report"};
 
 TEST(Cli, HelpListsEverySubcommand) {
-  const Result r = Run({"--help"});
+  const Result r = RunCli({"--help"});
   EXPECT_EQ(r.code, 0);
   for (const std::string& c : kCommands) EXPECT_NE(r.out.find(c), std::string::npos) << c;
 }
 
 TEST(Cli, EverySubcommandHasHelp) {
   for (const std::string& c : kCommands) {
-    const Result r = Run({c, "--help"});
+    const Result r = RunCli({c, "--help"});
     EXPECT_EQ(r.code, 0) << c;
     EXPECT_NE(r.out.find("Usage"), std::string::npos) << c << ": " << r.out;
   }
 }
 
 TEST(Cli, UnknownSubcommandAndMissingOptionAreUsageErrors) {
-  EXPECT_EQ(Run({"fly"}).code, kExitUsage);
-  EXPECT_EQ(Run({}).code, kExitUsage);
-  const Result r = Run({"simulate", "--seed", "3"});
+  EXPECT_EQ(RunCli({"fly"}).code, kExitUsage);
+  EXPECT_EQ(RunCli({}).code, kExitUsage);
+  const Result r = RunCli({"simulate", "--seed", "3"});
   EXPECT_EQ(r.code, kExitUsage);
   EXPECT_NE(r.err.find("--world"), std::string::npos) << r.err;
 }
 
 TEST(Cli, PlannedCommandsSayNotBuiltYet) {
-  const Result r = Run({"posegraph", "--g2o", "x.g2o"});
+  const Result r = RunCli({"posegraph", "--g2o", "x.g2o"});
   EXPECT_EQ(r.code, kExitNotBuilt);
   EXPECT_NE(r.err.find("not built yet"), std::string::npos);
 }
@@ -67,10 +67,10 @@ TEST(Cli, PlannedCommandsSayNotBuiltYet) {
 TEST(Cli, CheckReportsFileLineAndProblem) {
   const std::string bad = testing::WriteScratchFile(
       "bad.g2o", "VERTEX_SE2 0 0 0 0\nVERTEX_SE2 1 1 0 0\nEDGE_SE2 0 1 1 0 0 1 0 0 1 0\n");
-  const Result r = Run({"check", bad});
+  const Result r = RunCli({"check", bad});
   EXPECT_EQ(r.code, kExitInputError);
   EXPECT_NE(r.err.find(bad + ":3:"), std::string::npos) << r.err;
-  const Result ok = Run({"check", testing::DataPath("maps/hospital/hospital.yaml")});
+  const Result ok = RunCli({"check", testing::DataPath("maps/hospital/hospital.yaml")});
   EXPECT_EQ(ok.code, 0) << ok.err;
   const auto j = nlohmann::json::parse(ok.out);
   EXPECT_EQ(j[0]["format"], "map");
@@ -79,9 +79,9 @@ TEST(Cli, CheckReportsFileLineAndProblem) {
 
 TEST(Cli, GenerateWorldThenSimulateWritesLogAndTruth) {
   const std::string dir = testing::ScratchDir();
-  const Result g = Run({"world", "generate", "--kind", "loop", "--out", dir + "/loop"});
+  const Result g = RunCli({"world", "generate", "--kind", "loop", "--out", dir + "/loop"});
   ASSERT_EQ(g.code, 0) << g.err;
-  const Result info = Run({"world", "info", dir + "/loop/world.yaml"});
+  const Result info = RunCli({"world", "info", dir + "/loop/world.yaml"});
   ASSERT_EQ(info.code, 0) << info.err;
   const auto world = nlohmann::json::parse(info.out);
   ASSERT_GT(world["cameras"].size(), 0u);
@@ -92,7 +92,7 @@ TEST(Cli, GenerateWorldThenSimulateWritesLogAndTruth) {
                                    << x0 + 4.0 * std::cos(yaw0) << " "
                                    << y0 + 4.0 * std::sin(yaw0) << "\n";
   const std::string log_path = dir + "/out/run.log";
-  const Result s = Run({"simulate", "--world", dir + "/loop/world.yaml", "--path",
+  const Result s = RunCli({"simulate", "--world", dir + "/loop/world.yaml", "--path",
                         dir + "/path.txt", "--seed", "5", "--out", log_path});
   ASSERT_EQ(s.code, 0) << s.err;
   const auto summary = nlohmann::json::parse(s.out);
@@ -109,13 +109,13 @@ TEST(Cli, GenerateWorldThenSimulateWritesLogAndTruth) {
 
 TEST(Cli, SimulateIntoAWallKeepsTheRunSoFar) {
   const std::string dir = testing::ScratchDir();
-  ASSERT_EQ(Run({"world", "generate", "--kind", "corridor", "--out", dir + "/c"}).code, 0);
-  const auto world = nlohmann::json::parse(Run({"world", "info", dir + "/c/world.yaml"}).out);
+  ASSERT_EQ(RunCli({"world", "generate", "--kind", "corridor", "--out", dir + "/c"}).code, 0);
+  const auto world = nlohmann::json::parse(RunCli({"world", "info", dir + "/c/world.yaml"}).out);
   const double x0 = world["start"][0], y0 = world["start"][1];
   // First waypoint is fine, the second is 50 m sideways: through a wall.
   std::ofstream(dir + "/path.txt") << x0 + 1.0 << " " << y0 << "\n"
                                    << x0 + 1.0 << " " << y0 + 50.0 << "\n";
-  const Result s = Run({"simulate", "--world", dir + "/c/world.yaml", "--path",
+  const Result s = RunCli({"simulate", "--world", dir + "/c/world.yaml", "--path",
                         dir + "/path.txt", "--out", dir + "/run.log"});
   EXPECT_EQ(s.code, kExitInputError);
   EXPECT_NE(s.err.find("waypoint 2"), std::string::npos) << s.err;
