@@ -58,6 +58,11 @@ struct LaserSpec {
 // (Thrun, Burgard, Fox, "Probabilistic Robotics", Sec. 5.4, Table 5.6):
 // the rotations have variance alpha1*rot^2 + alpha2*trans^2, the translation
 // alpha3*trans^2 + alpha4*(rot1^2 + rot2^2). Angles in rad, distances in m.
+// The model is applied to each odometry increment (each ODOM message; the
+// simulator's control step, 0.1 s by default). Because the variance grows
+// with the square of an increment, the noise accumulated over a distance
+// depends on the increment size: a filter that integrates several increments
+// at once must either apply the model per message or inflate the alphas.
 struct OdometryNoise {
   std::array<double, 4> alphas{0.05, 0.01, 0.05, 0.01};
   bool IsValid() const {

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "estimation/geometry/error.h"
 #include "estimation/geometry/random.h"
 #include "frontends/sensors/run_log.h"
 #include "frontends/sensors/waypoint.h"

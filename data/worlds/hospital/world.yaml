@@ -10,7 +10,7 @@
 # corridor at a point about 1 m above the floor 3.5 m ahead, so the robot's
 # tag mast (0.6 m) crosses the middle of the image at 2-5 m.
 name: hospital
-map: ../../maps/hospital/hospital.yaml
+map: ../../maps/hospital/hospital_trinary.yaml   # free_thresh 0.196: grey stays unknown
 robot:
   start: [0.0, 9.5, 180]
   radius: 0.25

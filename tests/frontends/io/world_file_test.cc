@@ -81,6 +81,16 @@ TEST(WorldFileTest, HospitalMatchesItsDocumentedMap) {
   EXPECT_NEAR(world.map.height() * 0.05, 58.2, 0.06);
   EXPECT_NEAR(world.map.geometry().origin_m.x(), -13.4, 1e-9);
   EXPECT_NEAR(world.map.geometry().origin_m.y(), -35.7, 1e-9);
+  // The derived YAML keeps the image's three classes (data/maps/SOURCES.md).
+  size_t free = 0, unknown = 0, occupied = 0;
+  for (const int8_t v : world.map.cells()) {
+    if (v < 0) ++unknown;
+    else if (v > 65) ++occupied;
+    else if (v < 20) ++free;
+  }
+  EXPECT_EQ(free, 472084u);
+  EXPECT_EQ(unknown, 119064u);
+  EXPECT_EQ(occupied, 26936u);
   EXPECT_GE(world.cameras.size(), 9u);
   EXPECT_LE(world.cameras.size(), 12u);
   // camera_defaults apply; per-camera keys override them.
