@@ -296,7 +296,8 @@ void ReadTarget(const Reader& reader, const YAML::Node& node, TargetModel* targe
 }
 
 void ReadDetection(const Reader& reader, const YAML::Node& node, World* world) {
-  const Section s(reader, node, "detection", {"pixel_noise", "max_view_angle_deg", "rate_hz"});
+  const Section s(reader, node, "detection",
+                  {"pixel_noise", "max_view_angle_deg", "rate_hz", "min_tag_px"});
   world->pixel_noise_stddev_px = s.NonNegative("pixel_noise", world->pixel_noise_stddev_px);
   if (s.Has("max_view_angle_deg")) {
     world->max_view_angle_rad =
@@ -304,6 +305,7 @@ void ReadDetection(const Reader& reader, const YAML::Node& node, World* world) {
         kDegToRad;
   }
   world->camera_rate_hz = s.Positive("rate_hz", world->camera_rate_hz);
+  world->min_tag_size_px = s.NonNegative("min_tag_px", world->min_tag_size_px);
 }
 
 // The keys shared by cameras and camera_defaults.
@@ -573,6 +575,7 @@ void WriteWorldFile(const World& world, const std::string& path, const std::stri
   out << YAML::Key << "max_view_angle_deg" << YAML::Value
       << Clean(world.max_view_angle_rad * kRadToDeg);
   out << YAML::Key << "rate_hz" << YAML::Value << Clean(world.camera_rate_hz);
+  out << YAML::Key << "min_tag_px" << YAML::Value << Clean(world.min_tag_size_px);
   out << YAML::EndMap;
 
   out << YAML::Key << "cameras" << YAML::Value << YAML::BeginSeq;

@@ -25,6 +25,7 @@
 //     pixel_noise: 0.5           # stddev of corner pixels
 //     max_view_angle_deg: 75
 //     rate_hz: 10
+//     min_tag_px: 12             # shortest tag edge in the image a detector finds
 //   camera_defaults:             # any camera key, applied where a camera omits it
 //     resolution: [640, 480]
 //     hfov_deg: 70               # or intrinsics: [fx, fy, cx, cy]

@@ -27,6 +27,10 @@ struct World {
   // and the direction to the camera is below this.
   double max_view_angle_rad = 75.0 * M_PI / 180.0;
   double camera_rate_hz = 10.0;
+  // A tag whose shortest projected edge is below this is too small to decode:
+  // tag36h11 is 8 cells across its black border; decoding needs about 1.5
+  // pixels per cell to sample each bit (AprilTag 3 at quad_decimate 1).
+  double min_tag_size_px = 12.0;
 
   const CameraSpec* FindCamera(const std::string& id) const {
     for (const CameraSpec& c : cameras)

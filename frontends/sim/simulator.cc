@@ -467,6 +467,9 @@ bool Simulator::VisibleCorners(const CameraSpec& camera, const TargetTag& tag,
     if (xn < extent[0] || yn < extent[1] || xn > extent[2] || yn > extent[3]) return false;
     if (!Project(camera.intrinsics, p, &uv[k]) || !camera.intrinsics.InImage(uv[k])) return false;
   }
+  for (size_t k = 0; k < 4; ++k) {
+    if ((uv[k] - uv[(k + 1) % 4]).norm() < world_.min_tag_size_px) return false;
+  }
 
   // Occlusion by walls, on the 2D map (the target and the cameras are above
   // the laser plane, but walls are floor to ceiling).

@@ -24,6 +24,7 @@ detection:
   pixel_noise: 0.5
   max_view_angle_deg: 75
   rate_hz: 10
+  min_tag_px: 12
 cameras:
   - id: cam01
     resolution: [640, 480]

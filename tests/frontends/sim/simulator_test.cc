@@ -387,6 +387,37 @@ TEST(SimulatorTest, OccludedCameraSeesNothing) {
 
 // With strong barrel distortion the polynomial folds points far outside the
 // field of view back onto the image; they must not become detections.
+TEST(SimulatorTest, TagsTooSmallInTheImageAreNotDetected) {
+  // Drive away from the corridor's first camera: the tags shrink with distance.
+  World world = Corridor();
+  for (CameraSpec& c : world.cameras) c.max_detection_range_m = 100.0;
+  world.pixel_noise_stddev_px = 0.0;
+  auto run = [&](double min_tag_px) {
+    World w = world;
+    w.min_tag_size_px = min_tag_px;
+    Simulator sim(w, {}, 3);
+    sim.DrivePath({{Eigen::Vector2d(world.start_pose_map_robot.x + 30.0,
+                                    world.start_pose_map_robot.y),
+                    std::nullopt}});
+    return sim.log().detections;
+  };
+  const auto all = run(0.0);
+  const auto large = run(25.0);
+  ASSERT_GT(all.size(), large.size());
+  ASSERT_FALSE(large.empty());
+  double smallest_all = 1e9;
+  for (const TargetDetection& d : all) {
+    for (int k = 0; k < 4; ++k)
+      smallest_all = std::min(smallest_all, (d.corners_px[k] - d.corners_px[(k + 1) % 4]).norm());
+  }
+  EXPECT_LT(smallest_all, 25.0);
+  for (const TargetDetection& d : large) {
+    for (int k = 0; k < 4; ++k) {
+      EXPECT_GE((d.corners_px[k] - d.corners_px[(k + 1) % 4]).norm(), 25.0);
+    }
+  }
+}
+
 TEST(SimulatorTest, DistortionFoldBackMakesNoFakeDetections) {
   World world = Corridor();
   world.cameras.clear();
