@@ -10,4 +10,5 @@ sightline_add_library(io
     world_file.cc
     cameras_yaml.cc
     path_file.cc
+    yaml_fields.cc
   DEPS sightline::geometry sightline::sensors ZLIB::ZLIB yaml-cpp)

@@ -8,14 +8,15 @@
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
+#include <array>
 #include <climits>
 #include <cmath>
-#include <cstdio>
 #include <map>
 #include <set>
 
 #include "estimation/geometry/error.h"
 #include "frontends/io/text_io.h"
+#include "frontends/io/yaml_fields.h"
 
 namespace sightline::io {
 
@@ -38,32 +39,18 @@ const std::set<std::string>& CameraKeys() {
   return keys;
 }
 
-// Diagnostic numbers: a few digits read better than a 17-digit expansion.
-std::string ShortNumber(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof(buf), "%.6g", v);
-  return buf;
-}
-
-int YamlLine(const YAML::Node& node) {
-  const YAML::Mark mark = node.Mark();
-  return mark.is_null() ? 0 : mark.line + 1;  // yaml-cpp counts from 0
-}
-
-class Parser {
+// The cameras format on top of the shared YAML checks.
+class Parser : public YamlFile {
  public:
-  explicit Parser(const std::string& path) : path_(path) {}
+  using YamlFile::YamlFile;
 
-  [[noreturn]] void Fail(const YAML::Node& node, const std::string& problem) const {
-    throw InputError(path_, YamlLine(node), context_ + problem);
-  }
-
-  std::vector<CameraRecord> Parse(const YAML::Node& root) {
-    if (root.IsNull()) throw InputError(path_, 0, "empty file (expected a 'cameras' list)");
+  std::vector<CameraRecord> Parse() {
+    const YAML::Node root = Load();
+    if (root.IsNull()) throw InputError(path(), 0, "empty file (expected a 'cameras' list)");
     if (!root.IsMap()) Fail(root, "expected a mapping with a 'cameras' list");
     CheckDuplicateKeys(root);
     const YAML::Node list = root["cameras"];
-    if (!list.IsDefined()) throw InputError(path_, 0, "missing key 'cameras'");
+    if (!list.IsDefined()) FailMissingKey(root, "cameras");
     // "cameras:" with nothing after it is an empty network, as is "[]".
     if (list.IsNull()) return {};
     if (!list.IsSequence()) Fail(list, "'cameras' must be a list");
@@ -71,11 +58,11 @@ class Parser {
     std::vector<CameraRecord> out;
     std::map<std::string, int> id_lines;
     for (const YAML::Node& entry : list) {
-      context_.clear();
+      set_context("");
       CameraRecord r = ParseCamera(entry);
-      const auto [it, inserted] = id_lines.emplace(r.camera.id, YamlLine(entry["id"]));
+      const auto [it, inserted] = id_lines.emplace(r.camera.id, Line(entry["id"]));
       if (!inserted) {
-        context_.clear();
+        set_context("");
         Fail(entry["id"], "duplicate camera id '" + r.camera.id + "' (first on line " +
                               std::to_string(it->second) + ")");
       }
@@ -85,53 +72,13 @@ class Parser {
   }
 
  private:
-  void CheckDuplicateKeys(const YAML::Node& map) const {
-    // yaml-cpp keeps the first of two equal keys silently.
-    std::set<std::string> seen;
+  // A misspelt optional key would otherwise be dropped without a word.
+  void CheckKnownKeys(const YAML::Node& map, const std::set<std::string>& known,
+                      const std::string& where) const {
     for (const auto& kv : map) {
-      if (kv.first.IsScalar() && !seen.insert(kv.first.Scalar()).second) {
-        Fail(kv.first, "duplicate key '" + kv.first.Scalar() + "'");
-      }
+      const std::string key = kv.first.IsScalar() ? kv.first.Scalar() : std::string();
+      if (known.count(key) == 0) Fail(kv.first, where + "unknown key '" + key + "'");
     }
-  }
-
-  YAML::Node Required(const YAML::Node& map, const std::string& key) const {
-    const YAML::Node node = map[key];
-    if (!node.IsDefined()) Fail(map, "missing key '" + key + "'");
-    if (node.IsNull()) {
-      // yaml-cpp marks an empty value at the next token; name the key's line.
-      for (const auto& kv : map) {
-        if (kv.first.IsScalar() && kv.first.Scalar() == key)
-          Fail(kv.first, "'" + key + "' has no value");
-      }
-      Fail(node, "'" + key + "' has no value");
-    }
-    return node;
-  }
-
-  std::string Scalar(const YAML::Node& node, const std::string& key) const {
-    if (!node.IsScalar()) Fail(node, "'" + key + "' must be a single value");
-    return node.Scalar();
-  }
-
-  double Number(const YAML::Node& node, const std::string& key) const {
-    const std::string text = Scalar(node, key);
-    double v = 0.0;
-    if (!ParseDouble(text, &v)) Fail(node, "'" + key + "': '" + text + "' is not a number");
-    if (!std::isfinite(v)) Fail(node, "'" + key + "': '" + text + "' is not a finite number");
-    return v;
-  }
-
-  long long Integer(const YAML::Node& node, const std::string& key, long long lo,
-                    long long hi) const {
-    const std::string text = Scalar(node, key);
-    long long v = 0;
-    if (!ParseInt(text, &v)) Fail(node, "'" + key + "': '" + text + "' is not an integer");
-    if (v < lo || v > hi) {
-      Fail(node, "'" + key + "': " + std::to_string(v) + " is outside [" + std::to_string(lo) +
-                     ", " + std::to_string(hi) + "]");
-    }
-    return v;
   }
 
   std::vector<double> Numbers(const YAML::Node& node, const std::string& key, size_t count) const {
@@ -149,18 +96,12 @@ class Parser {
   CameraRecord ParseCamera(const YAML::Node& entry) {
     if (!entry.IsMap()) Fail(entry, "each camera must be a mapping");
     CheckDuplicateKeys(entry);
-    for (const auto& kv : entry) {
-      const std::string key = kv.first.IsScalar() ? kv.first.Scalar() : std::string();
-      if (CameraKeys().count(key) == 0) {
-        // A misspelt optional key would otherwise be dropped without a word.
-        Fail(kv.first, "unknown key '" + key + "'");
-      }
-    }
+    CheckKnownKeys(entry, CameraKeys(), "");
     CameraRecord r;
     CameraSpec& cam = r.camera;
     cam.id = Scalar(Required(entry, "id"), "id");
     if (cam.id.empty()) Fail(entry["id"], "'id' is empty");
-    context_ = "camera '" + cam.id + "': ";
+    set_context("camera '" + cam.id + "': ");
 
     const YAML::Node status = Required(entry, "status");
     const std::string status_text = Scalar(status, "status");
@@ -228,19 +169,14 @@ class Parser {
   Pose3 ParsePose(const YAML::Node& node) const {
     if (!node.IsMap()) Fail(node, "'T_map_camera' must have 'position' and 'quaternion'");
     CheckDuplicateKeys(node);
-    for (const auto& kv : node) {
-      const std::string key = kv.first.IsScalar() ? kv.first.Scalar() : std::string();
-      if (key != "position" && key != "quaternion") {
-        Fail(kv.first, "T_map_camera: unknown key '" + key + "'");
-      }
-    }
+    CheckKnownKeys(node, {"position", "quaternion"}, "T_map_camera: ");
     const std::vector<double> t = Numbers(Required(node, "position"), "position", 3);
     const YAML::Node qnode = Required(node, "quaternion");
     const std::vector<double> q = Numbers(qnode, "quaternion", 4);
     const Eigen::Quaterniond quat(q[3], q[0], q[1], q[2]);
     const double norm = quat.norm();
     if (!(std::abs(norm - 1.0) <= kQuaternionNormTolerance)) {
-      Fail(qnode, "quaternion [qx, qy, qz, qw] has norm " + ShortNumber(norm) +
+      Fail(qnode, "quaternion [qx, qy, qz, qw] has norm " + FormatShort(norm) +
                       ", expected 1 (tolerance " + FormatDouble(kQuaternionNormTolerance) + ")");
     }
     return MakePose3(Eigen::Vector3d(t[0], t[1], t[2]), quat);
@@ -255,7 +191,7 @@ class Parser {
     const double scale = std::max(c.cwiseAbs().maxCoeff(), 1e-300);
     const double asymmetry = (c - c.transpose()).cwiseAbs().maxCoeff();
     if (asymmetry > kCovarianceSymmetryTolerance * scale) {
-      Fail(node, "covariance is not symmetric (max |C - C^T| = " + ShortNumber(asymmetry) + ")");
+      Fail(node, "covariance is not symmetric (max |C - C^T| = " + FormatShort(asymmetry) + ")");
     }
     const Eigen::Matrix<double, 6, 6> sym = 0.5 * (c + c.transpose());
     const double min_eig =
@@ -264,13 +200,10 @@ class Parser {
             .minCoeff();
     if (min_eig < -kCovarianceEigenTolerance * scale) {
       Fail(node, "covariance is not positive semi-definite (smallest eigenvalue " +
-                     ShortNumber(min_eig) + ")");
+                     FormatShort(min_eig) + ")");
     }
     return sym;
   }
-
-  std::string path_;
-  std::string context_;  // "camera 'id': " once the id is known
 };
 
 // Numbers go out as FormatDouble strings: shortest exact text, so a file
@@ -290,16 +223,7 @@ void EmitNumbers(YAML::Emitter* out, const double* v, size_t n, const std::strin
 
 }  // namespace
 
-std::vector<CameraRecord> ReadCamerasYaml(const std::string& path) {
-  const std::string text = ReadTextFile(path);
-  YAML::Node root;
-  try {
-    root = YAML::Load(text);
-  } catch (const YAML::Exception& e) {
-    throw InputError(path, e.mark.is_null() ? 0 : e.mark.line + 1, "invalid YAML: " + e.msg);
-  }
-  return Parser(path).Parse(root);
-}
+std::vector<CameraRecord> ReadCamerasYaml(const std::string& path) { return Parser(path).Parse(); }
 
 void WriteCamerasYaml(const std::vector<CameraRecord>& cameras, const std::string& path) {
   YAML::Emitter out;
@@ -328,16 +252,12 @@ void WriteCamerasYaml(const std::vector<CameraRecord>& cameras, const std::strin
     out << YAML::Key << "distortion" << YAML::Value;
     EmitNumbers(&out, k.distortion.data(), 5, path, what);
 
-    Eigen::Quaterniond q(cam.pose_map_camera.linear());
-    // q and -q are the same rotation; a non-negative w is the usual choice.
-    if (q.w() < 0.0) q.coeffs() = -q.coeffs();
-    const Eigen::Vector3d t = cam.pose_map_camera.translation();
-    const double quat[4] = {q.x(), q.y(), q.z(), q.w()};
+    const std::array<double, 7> pose = TranslationQuaternionFields(cam.pose_map_camera);
     out << YAML::Key << "T_map_camera" << YAML::Value << YAML::BeginMap;
     out << YAML::Key << "position" << YAML::Value;
-    EmitNumbers(&out, t.data(), 3, path, what);
+    EmitNumbers(&out, pose.data(), 3, path, what);
     out << YAML::Key << "quaternion" << YAML::Value;
-    EmitNumbers(&out, quat, 4, path, what);
+    EmitNumbers(&out, pose.data() + 3, 4, path, what);
     out << YAML::EndMap;
 
     if (r.covariance) {
@@ -357,11 +277,7 @@ void WriteCamerasYaml(const std::vector<CameraRecord>& cameras, const std::strin
     out << YAML::EndMap;
   }
   out << YAML::EndSeq << YAML::EndMap;
-  if (!out.good()) throw InputError(path, 0, "YAML emitter error: " + out.GetLastError());
-  TextWriter writer(path);
-  writer.Write(out.c_str());
-  writer.WriteLine("");
-  writer.Commit();
+  WriteYamlFile(out, path);
 }
 
 }  // namespace sightline::io

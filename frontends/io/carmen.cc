@@ -391,21 +391,8 @@ void CarmenParser::ParseTarget(FieldCursor& c, int line) {
 }
 
 Pose3 CarmenParser::ReadPose3(FieldCursor& c) {
-  Eigen::Vector3d t;
-  t.x() = c.Finite("x");
-  t.y() = c.Finite("y");
-  t.z() = c.Finite("z");
-  const double qx = c.Finite("qx");
-  const double qy = c.Finite("qy");
-  const double qz = c.Finite("qz");
-  const double qw = c.Finite("qw");
-  const Eigen::Quaterniond q(qw, qx, qy, qz);
-  if (std::abs(q.norm() - 1.0) > kQuaternionNormTolerance) {
-    c.Fail("quaternion (qx qy qz qw) = (" + FormatDouble(qx) + " " + FormatDouble(qy) + " " +
-           FormatDouble(qz) + " " + FormatDouble(qw) + ") has norm " + FormatDouble(q.norm()) +
-           ", not 1");
-  }
-  return MakePose3(t, q);
+  const TranslationQuaternion p = ReadTranslationQuaternion(c, kQuaternionNormTolerance);
+  return MakePose3(p.translation, p.rotation);
 }
 
 void CarmenParser::ParseTargetTag(FieldCursor& c) {
@@ -637,14 +624,7 @@ RunLog ReadCarmenLog(const std::string& path, const CarmenReadOptions& options,
     try {
       parser.ParseLine(fields, reader.line_number());
     } catch (const InputError& e) {
-      if (reader.last_line_unterminated()) {
-        // A bad last line without a newline is most likely a cut-off file.
-        malformed(InputError(e.file(), e.line(),
-                             e.problem() + " (the file ends in this line without a newline: "
-                                           "truncated file?)"));
-      } else {
-        malformed(e);
-      }
+      malformed(reader.WithTruncationNote(e));
     }
   }
   try {

@@ -9,7 +9,6 @@
 #include <Eigen/Eigenvalues>
 #include <climits>
 #include <cmath>
-#include <cstdio>
 #include <string_view>
 
 #include "estimation/geometry/error.h"
@@ -33,13 +32,6 @@ constexpr std::string_view kFix = "FIX";
 // zero quaternion, a missing component, angles typed instead of a
 // quaternion) is far outside it.
 constexpr double kQuaternionNormTolerance = 5e-3;
-
-// Diagnostic numbers: a few digits read better than a 17-digit expansion.
-std::string ShortNumber(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof(buf), "%.6g", v);
-  return buf;
-}
 
 std::string EdgeName(std::string_view type, int from, int to) {
   return std::string(type) + " " + std::to_string(from) + "->" + std::to_string(to);
@@ -83,25 +75,15 @@ Eigen::Matrix<double, N, N> ReadInformation(FieldCursor* c, const std::string& p
             .minCoeff();
     throw InputError(path, line,
                      what + ": information matrix is not positive definite (smallest eigenvalue " +
-                         ShortNumber(min_eig) + ")");
+                         FormatShort(min_eig) + ")");
   }
   return info;
 }
 
-Eigen::Quaterniond ReadQuaternion(FieldCursor* c, const std::string& path, int line,
-                                  const std::string& what) {
-  const double qx = c->Finite("qx");
-  const double qy = c->Finite("qy");
-  const double qz = c->Finite("qz");
-  const double qw = c->Finite("qw");
-  const Eigen::Quaterniond q(qw, qx, qy, qz);
-  const double norm = q.norm();
-  if (!(std::abs(norm - 1.0) <= kQuaternionNormTolerance)) {
-    throw InputError(path, line,
-                     what + ": quaternion (qx qy qz qw) has norm " + ShortNumber(norm) +
-                         ", expected 1 (tolerance " + FormatDouble(kQuaternionNormTolerance) + ")");
-  }
-  return q.normalized();
+// "x y z qx qy qz qw"; errors name 'what' ("EDGE_SE3:QUAT 0->1").
+Pose3 ReadPose3(FieldCursor* c, const std::string& what) {
+  const TranslationQuaternion p = ReadTranslationQuaternion(*c, kQuaternionNormTolerance, what);
+  return MakePose3(p.translation, p.rotation.normalized());
 }
 
 class G2oParser {
@@ -194,52 +176,45 @@ class G2oParser {
   }
 
   void ParseEdge2(const std::vector<std::string_view>& fields) {
-    FieldCursor c = Cursor(fields, kEdgeSe2);
-    G2oEdge2 e;
-    e.line = reader_.line_number();
-    e.from = ReadId(&c, "from id");
-    e.to = ReadId(&c, "to id");
-    const double dx = c.Finite("dx");
-    const double dy = c.Finite("dy");
-    const double dtheta = c.Finite("dtheta");
-    e.measurement = MakePose2(dx, dy, dtheta);
-    const std::string name = EdgeName(kEdgeSe2, e.from, e.to);
-    e.information = ReadInformation<3>(&c, path_, e.line, name);
-    c.ExpectEnd();
-    CheckSelfLoop(e.from, e.to, name);
-    graph_.edges2.push_back(e);
+    graph_.edges2.push_back(
+        ParseEdge<G2oEdge2>(fields, kEdgeSe2, [](FieldCursor* c, const std::string&) {
+          const double dx = c->Finite("dx");
+          const double dy = c->Finite("dy");
+          const double dtheta = c->Finite("dtheta");
+          return MakePose2(dx, dy, dtheta);
+        }));
   }
 
   void ParseVertex3(const std::vector<std::string_view>& fields) {
     FieldCursor c = Cursor(fields, kVertexSe3);
     const int id = ReadId(&c, "id");
-    Eigen::Vector3d t;
-    t.x() = c.Finite("x");
-    t.y() = c.Finite("y");
-    t.z() = c.Finite("z");
-    const Eigen::Quaterniond q = ReadQuaternion(&c, path_, reader_.line_number(),
-                                                std::string(kVertexSe3) + " " + std::to_string(id));
+    const Pose3 pose = ReadPose3(&c, std::string(kVertexSe3) + " " + std::to_string(id));
     c.ExpectEnd();
     AddVertexId(id, kVertexSe3);
-    graph_.vertices3[id] = MakePose3(t, q);
+    graph_.vertices3[id] = pose;
   }
 
   void ParseEdge3(const std::vector<std::string_view>& fields) {
-    FieldCursor c = Cursor(fields, kEdgeSe3);
-    G2oEdge3 e;
+    graph_.edges3.push_back(ParseEdge<G2oEdge3>(fields, kEdgeSe3, ReadPose3));
+  }
+
+  // "type from to <measurement> <information upper triangle>", the layout of
+  // both edge types; read_measurement(cursor, edge name) reads the middle.
+  template <typename Edge, typename ReadMeasurement>
+  Edge ParseEdge(const std::vector<std::string_view>& fields, std::string_view type,
+                 ReadMeasurement read_measurement) {
+    constexpr int kDim = decltype(Edge::information)::RowsAtCompileTime;
+    FieldCursor c = Cursor(fields, type);
+    Edge e;
     e.line = reader_.line_number();
     e.from = ReadId(&c, "from id");
     e.to = ReadId(&c, "to id");
-    const std::string name = EdgeName(kEdgeSe3, e.from, e.to);
-    Eigen::Vector3d t;
-    t.x() = c.Finite("x");
-    t.y() = c.Finite("y");
-    t.z() = c.Finite("z");
-    e.measurement = MakePose3(t, ReadQuaternion(&c, path_, e.line, name));
-    e.information = ReadInformation<6>(&c, path_, e.line, name);
+    const std::string name = EdgeName(type, e.from, e.to);
+    e.measurement = read_measurement(&c, name);
+    e.information = ReadInformation<kDim>(&c, path_, e.line, name);
     c.ExpectEnd();
     CheckSelfLoop(e.from, e.to, name);
-    graph_.edges3.push_back(e);
+    return e;
   }
 
   // FIX id [id ...] (g2o's gauge fixing; dpgo's ais2klinik has "FIX 0").
@@ -337,13 +312,7 @@ void AppendInformation(const Eigen::Matrix<double, N, N>& info, const std::strin
 
 void AppendPose3(const Pose3& pose, const std::string& path, const std::string& what,
                  std::string* out) {
-  Eigen::Quaterniond q(pose.linear());
-  // q and -q are the same rotation; a non-negative w is the usual choice.
-  if (q.w() < 0.0) q.coeffs() = -q.coeffs();
-  for (double v : {pose.translation().x(), pose.translation().y(), pose.translation().z(), q.x(),
-                   q.y(), q.z(), q.w()}) {
-    AppendNumber(v, path, what, out);
-  }
+  for (double v : TranslationQuaternionFields(pose)) AppendNumber(v, path, what, out);
 }
 
 }  // namespace

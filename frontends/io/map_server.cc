@@ -15,10 +15,10 @@
 #include <cstdint>
 #include <cstring>
 #include <filesystem>
-#include <set>
 
 #include "estimation/geometry/error.h"
 #include "frontends/io/text_io.h"
+#include "frontends/io/yaml_fields.h"
 
 namespace sightline::io {
 
@@ -125,74 +125,27 @@ class PgmScanner {
 
 // -------------------------------------------------------------- YAML
 
-int YamlLine(const YAML::Node& node) {
-  const YAML::Mark mark = node.Mark();
-  return mark.is_null() ? 0 : mark.line + 1;  // yaml-cpp counts from 0
+double Threshold(const YamlFile& f, const YAML::Node& root, const std::string& key) {
+  const YAML::Node node = f.Required(root, key);
+  const double v = f.Number(node, key);
+  if (v < 0.0 || v > 1.0) f.Fail(node, "'" + key + "' " + FormatDouble(v) + " is outside [0, 1]");
+  return v;
 }
 
-class YamlFields {
- public:
-  YamlFields(const std::string& path, const YAML::Node& root) : path_(path), root_(root) {}
-
-  [[noreturn]] void Fail(const YAML::Node& node, const std::string& problem) const {
-    throw InputError(path_, YamlLine(node), problem);
-  }
-
-  YAML::Node Required(const std::string& key) const {
-    const YAML::Node node = root_[key];
-    if (!node.IsDefined()) throw InputError(path_, 0, "missing key '" + key + "'");
-    if (node.IsNull()) {
-      // yaml-cpp marks an empty value at the next token; name the key's line.
-      for (const auto& kv : root_) {
-        if (kv.first.IsScalar() && kv.first.Scalar() == key) {
-          Fail(kv.first, "'" + key + "' has no value");
-        }
-      }
-      Fail(node, "'" + key + "' has no value");
-    }
-    return node;
-  }
-
-  std::string Scalar(const YAML::Node& node, const std::string& key) const {
-    if (!node.IsScalar()) Fail(node, "'" + key + "' must be a single value");
-    return node.Scalar();
-  }
-
-  double Number(const YAML::Node& node, const std::string& key) const {
-    const std::string text = Scalar(node, key);
-    double v = 0.0;
-    if (!ParseDouble(text, &v)) Fail(node, "'" + key + "': '" + text + "' is not a number");
-    if (!std::isfinite(v)) Fail(node, "'" + key + "': '" + text + "' is not a finite number");
-    return v;
-  }
-
-  double Threshold(const std::string& key) const {
-    const YAML::Node node = Required(key);
-    const double v = Number(node, key);
-    if (v < 0.0 || v > 1.0) Fail(node, "'" + key + "' " + FormatDouble(v) + " is outside [0, 1]");
-    return v;
-  }
-
- private:
-  const std::string& path_;
-  const YAML::Node& root_;
-};
-
-MapMetadata ParseMetadata(const std::string& path, const YAML::Node& root) {
-  YamlFields f(path, root);
+MapMetadata ParseMetadata(const YamlFile& f, const YAML::Node& root) {
   MapMetadata m;
 
-  const YAML::Node image = f.Required("image");
+  const YAML::Node image = f.Required(root, "image");
   m.image = f.Scalar(image, "image");
   if (m.image.empty()) f.Fail(image, "'image' is empty");
 
-  const YAML::Node resolution = f.Required("resolution");
+  const YAML::Node resolution = f.Required(root, "resolution");
   m.resolution_m = f.Number(resolution, "resolution");
   if (!(m.resolution_m > 0.0)) {
     f.Fail(resolution, "'resolution' " + FormatDouble(m.resolution_m) + " must be > 0 (m/pixel)");
   }
 
-  const YAML::Node origin = f.Required("origin");
+  const YAML::Node origin = f.Required(root, "origin");
   if (!origin.IsSequence() || origin.size() != 3) {
     f.Fail(origin, "'origin' must be a list [x, y, yaw]");
   }
@@ -206,7 +159,7 @@ MapMetadata ParseMetadata(const std::string& path, const YAML::Node& root) {
                           " is not supported (only axis-aligned maps, yaw 0)");
   }
 
-  const YAML::Node negate = f.Required("negate");
+  const YAML::Node negate = f.Required(root, "negate");
   const std::string negate_text = f.Scalar(negate, "negate");
   if (negate_text == "0" || negate_text == "false") {
     m.negate = false;
@@ -216,8 +169,8 @@ MapMetadata ParseMetadata(const std::string& path, const YAML::Node& root) {
     f.Fail(negate, "'negate' must be 0 or 1, got '" + negate_text + "'");
   }
 
-  m.occupied_thresh = f.Threshold("occupied_thresh");
-  m.free_thresh = f.Threshold("free_thresh");
+  m.occupied_thresh = Threshold(f, root, "occupied_thresh");
+  m.free_thresh = Threshold(f, root, "free_thresh");
   if (!(m.free_thresh < m.occupied_thresh)) {
     f.Fail(root["free_thresh"], "'free_thresh' " + FormatDouble(m.free_thresh) +
                                     " must be below 'occupied_thresh' " +
@@ -345,36 +298,21 @@ void WritePgm(const GrayImage& image, const std::string& path) {
 }
 
 LoadedMap ReadMapServer(const std::string& yaml_path) {
-  const std::string text = ReadTextFile(yaml_path);
-  YAML::Node root;
-  try {
-    root = YAML::Load(text);
-  } catch (const YAML::Exception& e) {
-    throw InputError(yaml_path, e.mark.is_null() ? 0 : e.mark.line + 1, "invalid YAML: " + e.msg);
-  }
+  YamlFile f(yaml_path);
+  const YAML::Node root = f.Load();
   if (root.IsNull()) throw InputError(yaml_path, 0, "empty file (expected map_server YAML)");
-  if (!root.IsMap()) {
-    throw InputError(yaml_path, YamlLine(root), "expected a mapping of map_server keys");
-  }
-
-  // yaml-cpp keeps the first of two equal keys silently; a repeated key is
-  // almost always an editing mistake, so name it.
-  std::set<std::string> keys;
-  for (const auto& kv : root) {
-    if (kv.first.IsScalar() && !keys.insert(kv.first.Scalar()).second) {
-      throw InputError(yaml_path, YamlLine(kv.first), "duplicate key '" + kv.first.Scalar() + "'");
-    }
-  }
+  if (!root.IsMap()) f.Fail(root, "expected a mapping of map_server keys");
+  // A repeated key is almost always an editing mistake, so name it.
+  f.CheckDuplicateKeys(root);
 
   LoadedMap out;
-  out.metadata = ParseMetadata(yaml_path, root);
+  out.metadata = ParseMetadata(f, root);
   out.image_path = ResolveRelativeTo(yaml_path, out.metadata.image);
   std::error_code ec;
   if (!std::filesystem::exists(out.image_path, ec)) {
     // Name the YAML line that points at the missing file, not just the path.
-    throw InputError(
-        yaml_path, YamlLine(root["image"]),
-        "image '" + out.metadata.image + "' not found (looked for " + out.image_path + ")");
+    f.Fail(root["image"],
+           "image '" + out.metadata.image + "' not found (looked for " + out.image_path + ")");
   }
   const GrayImage image = ReadPgm(out.image_path);
 
@@ -460,11 +398,7 @@ void WriteMapServer(const OccupancyMap& map, const std::string& yaml_path, doubl
   out << YAML::Key << "occupied_thresh" << YAML::Value << FormatDouble(occupied_thresh);
   out << YAML::Key << "free_thresh" << YAML::Value << FormatDouble(free_thresh);
   out << YAML::EndMap;
-  if (!out.good()) throw InputError(yaml_path, 0, "YAML emitter error: " + out.GetLastError());
-  TextWriter writer(yaml_path);
-  writer.Write(out.c_str());
-  writer.WriteLine("");
-  writer.Commit();
+  WriteYamlFile(out, yaml_path);
 }
 
 }  // namespace sightline::io

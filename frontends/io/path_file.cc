@@ -38,11 +38,7 @@ std::vector<Waypoint> ReadPathFile(const std::string& path) {
     try {
       waypoints.push_back(ParseWaypoint(SplitFields(line), path, reader.line_number()));
     } catch (const InputError& e) {
-      if (!reader.last_line_unterminated()) throw;
-      throw InputError(e.file(), e.line(),
-                       e.problem() +
-                           " (the file ends in this line without a newline: "
-                           "truncated file?)");
+      throw reader.WithTruncationNote(e);
     }
   }
   if (waypoints.empty()) throw InputError(path, 0, "no waypoints (empty file or only comments)");

@@ -25,7 +25,8 @@ LineReader::LineReader(const std::string& path) : path_(path) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) throw InputError(path, 0, "is a directory");
   gz_ = gzopen(path.c_str(), "rb");
-  if (gz_ == nullptr) throw InputError(path, 0, std::string("cannot open: ") + std::strerror(errno));
+  if (gz_ == nullptr)
+    throw InputError(path, 0, std::string("cannot open: ") + std::strerror(errno));
   gzbuffer(static_cast<gzFile>(gz_), 1 << 17);
 }
 
@@ -79,6 +80,13 @@ bool LineReader::Next(std::string* line) {
 
 void LineReader::Fail(const std::string& problem) const {
   throw InputError(path_, line_number_, problem);
+}
+
+InputError LineReader::WithTruncationNote(const InputError& e) const {
+  if (!unterminated_) return e;
+  return InputError(
+      e.file(), e.line(),
+      e.problem() + " (the file ends in this line without a newline: truncated file?)");
 }
 
 std::string ReadTextFile(const std::string& path) {
@@ -142,8 +150,10 @@ FieldCursor::FieldCursor(const std::vector<std::string_view>& fields, std::strin
       record_(std::move(record)),
       pos_(first) {}
 
-void FieldCursor::Fail(const std::string& problem) const {
-  throw InputError(file_, line_, record_ + ": " + problem);
+void FieldCursor::Fail(const std::string& problem) const { FailAs(record_, problem); }
+
+void FieldCursor::FailAs(const std::string& record, const std::string& problem) const {
+  throw InputError(file_, line_, record + ": " + problem);
 }
 
 std::string_view FieldCursor::Take(const std::string& name) {
@@ -185,8 +195,7 @@ long long FieldCursor::Integer(const std::string& name) {
   const std::string_view t = Take(name);
   long long v;
   if (!ParseInt(t, &v)) {
-    Fail("field " + std::to_string(pos_) + " (" + name + "): " + Quote(t) +
-         " is not an integer");
+    Fail("field " + std::to_string(pos_) + " (" + name + "): " + Quote(t) + " is not an integer");
   }
   return v;
 }
@@ -209,12 +218,49 @@ void FieldCursor::ExpectEnd() const {
   }
 }
 
+TranslationQuaternion ReadTranslationQuaternion(FieldCursor& c, double norm_tolerance,
+                                                const std::string& what) {
+  TranslationQuaternion p;
+  p.translation.x() = c.Finite("x");
+  p.translation.y() = c.Finite("y");
+  p.translation.z() = c.Finite("z");
+  const double qx = c.Finite("qx");
+  const double qy = c.Finite("qy");
+  const double qz = c.Finite("qz");
+  const double qw = c.Finite("qw");
+  p.rotation = Eigen::Quaterniond(qw, qx, qy, qz);
+  const double norm = p.rotation.norm();
+  if (!(std::abs(norm - 1.0) <= norm_tolerance)) {
+    if (what.empty()) {
+      c.Fail("quaternion (qx qy qz qw) = (" + FormatDouble(qx) + " " + FormatDouble(qy) + " " +
+             FormatDouble(qz) + " " + FormatDouble(qw) + ") has norm " + FormatDouble(norm) +
+             ", not 1");
+    }
+    c.FailAs(what, "quaternion (qx qy qz qw) has norm " + FormatShort(norm) +
+                       ", expected 1 (tolerance " + FormatDouble(norm_tolerance) + ")");
+  }
+  return p;
+}
+
 // ------------------------------------------------------------------ output
+
+std::array<double, 7> TranslationQuaternionFields(const Pose3& pose) {
+  Eigen::Quaterniond q(pose.linear());
+  if (q.w() < 0.0) q.coeffs() = -q.coeffs();
+  const Eigen::Vector3d t = pose.translation();
+  return {t.x(), t.y(), t.z(), q.x(), q.y(), q.z(), q.w()};
+}
 
 std::string FormatDouble(double v) {
   char buf[64];
   auto [ptr, ec] = std::to_chars(buf, buf + sizeof(buf), v);
   return ec == std::errc() ? std::string(buf, ptr) : std::string("nan");
+}
+
+std::string FormatShort(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%.6g", v);
+  return buf;
 }
 
 std::string FormatFixed(double v, int decimals) {
@@ -269,8 +315,8 @@ void TextWriter::Commit() {
   }
   if (!ok) throw InputError(path_, 0, "write failed while closing (disk full?)");
   if (std::rename(tmp_path_.c_str(), path_.c_str()) != 0) {
-    throw InputError(path_, 0, std::string("cannot rename temporary file: ") +
-                                   std::strerror(errno));
+    throw InputError(path_, 0,
+                     std::string("cannot rename temporary file: ") + std::strerror(errno));
   }
   committed_ = true;
 }

@@ -5,6 +5,8 @@
 #ifndef SIGHTLINE_FRONTENDS_IO_TEXT_IO_H_
 #define SIGHTLINE_FRONTENDS_IO_TEXT_IO_H_
 
+#include <Eigen/Geometry>
+#include <array>
 #include <cstdio>
 #include <memory>
 #include <string>
@@ -12,6 +14,7 @@
 #include <vector>
 
 #include "estimation/geometry/error.h"
+#include "estimation/geometry/pose3.h"
 
 namespace sightline::io {
 
@@ -33,10 +36,13 @@ class LineReader {
   bool last_line_unterminated() const { return unterminated_; }
 
   [[noreturn]] void Fail(const std::string& problem) const;
+  // 'e', raised for the last line read, with a note when that line has no
+  // final newline (a truncated file is then the likely cause).
+  InputError WithTruncationNote(const InputError& e) const;
 
  private:
   std::string path_;
-  void* gz_ = nullptr;  // gzFile
+  void* gz_ = nullptr;     // gzFile
   std::string buffer_;     // decompressed bytes not yet returned
   size_t buffer_pos_ = 0;  // start of the next line in buffer_
   bool eof_ = false;
@@ -79,6 +85,8 @@ class FieldCursor {
   // Throws unless all fields were consumed.
   void ExpectEnd() const;
   [[noreturn]] void Fail(const std::string& problem) const;
+  // Fail naming 'record' (e.g. "EDGE_SE3:QUAT 0->1") instead of the cursor's.
+  [[noreturn]] void FailAs(const std::string& record, const std::string& problem) const;
 
  private:
   std::string_view Take(const std::string& name);
@@ -90,8 +98,29 @@ class FieldCursor {
   size_t pos_;
 };
 
+// A 3D pose as text files write it, "x y z qx qy qz qw": the translation and
+// a rotation quaternion in Eigen's/ROS's (x, y, z, w) order.
+struct TranslationQuaternion {
+  Eigen::Vector3d translation;
+  Eigen::Quaterniond rotation;  // as read: unit norm within the tolerance
+};
+
+// Reads the seven fields "x y z qx qy qz qw". Text files round quaternions,
+// so the norm must be 1 within 'norm_tolerance'. Otherwise, with 'what'
+// empty, the cursor fails with "quaternion (qx qy qz qw) = (...) has norm N,
+// not 1"; with 'what' given, with "<what>: quaternion (qx qy qz qw) has norm
+// N, expected 1 (tolerance T)".
+TranslationQuaternion ReadTranslationQuaternion(FieldCursor& c, double norm_tolerance,
+                                                const std::string& what = "");
+// The seven numbers "x y z qx qy qz qw" of 'pose', with qw >= 0 (q and -q
+// are the same rotation; a non-negative w is the usual choice).
+std::array<double, 7> TranslationQuaternionFields(const Pose3& pose);
+
 // Shortest text that reads back to exactly the same double.
 std::string FormatDouble(double v);
+// Diagnostic numbers: 6 significant digits read better than a 17-digit
+// expansion.
+std::string FormatShort(double v);
 // Fixed decimals, for human-sized fields (CARMEN ranges).
 std::string FormatFixed(double v, int decimals);
 

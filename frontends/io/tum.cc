@@ -29,22 +29,9 @@ StampedPose ParsePose(const std::vector<std::string_view>& fields, const std::st
   }
   StampedPose p;
   p.time_s = c.Finite("timestamp");
-  Eigen::Vector3d t;
-  t.x() = c.Finite("x");
-  t.y() = c.Finite("y");
-  t.z() = c.Finite("z");
-  const double qx = c.Finite("qx");
-  const double qy = c.Finite("qy");
-  const double qz = c.Finite("qz");
-  const double qw = c.Finite("qw");
+  const TranslationQuaternion tq = ReadTranslationQuaternion(c, kQuaternionNormTolerance);
   c.ExpectEnd();
-  const Eigen::Quaterniond q(qw, qx, qy, qz);
-  if (std::abs(q.norm() - 1.0) > kQuaternionNormTolerance) {
-    c.Fail("quaternion (qx qy qz qw) = (" + FormatDouble(qx) + " " + FormatDouble(qy) + " " +
-           FormatDouble(qz) + " " + FormatDouble(qw) + ") has norm " + FormatDouble(q.norm()) +
-           ", not 1");
-  }
-  p.pose = MakePose3(t, q);
+  p.pose = MakePose3(tq.translation, tq.rotation);
   return p;
 }
 
@@ -61,11 +48,7 @@ std::vector<StampedPose> ReadTumTrajectory(const std::string& path) {
     try {
       p = ParsePose(SplitFields(line), path, reader.line_number());
     } catch (const InputError& e) {
-      if (!reader.last_line_unterminated()) throw;
-      throw InputError(e.file(), e.line(),
-                       e.problem() +
-                           " (the file ends in this line without a newline: "
-                           "truncated file?)");
+      throw reader.WithTruncationNote(e);
     }
     if (!poses.empty() && p.time_s < poses.back().time_s) {
       reader.Fail("TUM pose: timestamp " + FormatDouble(p.time_s) + " is before " +
@@ -96,12 +79,8 @@ void WriteTumTrajectory(const std::vector<StampedPose>& poses, const std::string
     if (!(r.transpose() * r - Eigen::Matrix3d::Identity()).isZero(1e-6)) {
       fail(i, "rotation is not orthonormal");
     }
-    Eigen::Quaterniond q(r);
-    // q and -q are the same rotation; qw >= 0 makes the output canonical.
-    if (q.w() < 0.0) q.coeffs() = -q.coeffs();
-    const Eigen::Vector3d t = p.pose.translation();
     line = FormatDouble(p.time_s);
-    for (double v : {t.x(), t.y(), t.z(), q.x(), q.y(), q.z(), q.w()}) {
+    for (double v : TranslationQuaternionFields(p.pose)) {
       line += ' ';
       line += FormatDouble(v);
     }

@@ -20,6 +20,7 @@
 #include "estimation/geometry/error.h"
 #include "frontends/io/map_server.h"
 #include "frontends/io/text_io.h"
+#include "frontends/io/yaml_fields.h"
 
 namespace sightline::io {
 
@@ -38,21 +39,14 @@ const std::set<std::string>& KnownTagFamilies() {
   return families;
 }
 
-// 1-based line of a node, 0 when yaml-cpp has no mark (a node it created).
-int LineOf(const YAML::Node& node) {
-  const YAML::Mark mark = node.Mark();
-  return mark.line >= 0 ? mark.line + 1 : 0;
-}
-
 // The context every reading function needs: the file name for errors.
 class Reader {
  public:
-  explicit Reader(std::string path) : path_(std::move(path)) {}
+  explicit Reader(std::string path) : file_(std::move(path)) {}
 
   [[noreturn]] void Fail(const YAML::Node& at, const std::string& problem) const {
-    throw InputError(path_, LineOf(at), problem);
+    file_.Fail(at, problem);
   }
-  const std::string& path() const { return path_; }
 
   // A finite number. Quoted scalars are strings, not numbers.
   double Number(const YAML::Node& node, const std::string& what) const {
@@ -67,10 +61,7 @@ class Reader {
     if (lower == ".nan" || lower == ".inf" || lower == "-.inf" || lower == "+.inf") {
       Fail(node, what + ": '" + s + "' is not a finite number");
     }
-    double v;
-    if (!ParseDouble(s, &v)) Fail(node, what + ": '" + s + "' is not a number");
-    if (!std::isfinite(v)) Fail(node, what + ": '" + s + "' is not a finite number");
-    return v;
+    return file_.FiniteNumber(node, s, what);
   }
   double Positive(const YAML::Node& node, const std::string& what) const {
     const double v = Number(node, what);
@@ -96,15 +87,7 @@ class Reader {
     if (!node.IsScalar() || node.Tag() == "!") {
       Fail(node, what + ": expected an integer, found " + Describe(node));
     }
-    long long v;
-    if (!ParseInt(node.Scalar(), &v)) {
-      Fail(node, what + ": '" + node.Scalar() + "' is not an integer");
-    }
-    if (v < lo || v > hi) {
-      Fail(node, what + ": " + std::to_string(v) + " is outside [" + std::to_string(lo) + ", " +
-                     std::to_string(hi) + "]");
-    }
-    return v;
+    return file_.IntegerIn(node, node.Scalar(), what, lo, hi);
   }
   std::string String(const YAML::Node& node, const std::string& what) const {
     if (!node.IsScalar() || node.Scalar().empty()) {
@@ -146,7 +129,7 @@ class Reader {
   }
 
  private:
-  std::string path_;
+  YamlFile file_;
 };
 
 // One YAML mapping whose keys are checked against the allowed set on
@@ -428,7 +411,7 @@ World ReadWorldFile(const std::string& path) {
   } catch (const YAML::BadFile&) {
     throw InputError(path, 0, "cannot open the world file");
   } catch (const YAML::Exception& e) {
-    throw InputError(path, e.mark.line >= 0 ? e.mark.line + 1 : 0, "YAML: " + e.msg);
+    throw InputError(path, YamlFile::Line(e.mark), "YAML: " + e.msg);
   }
   if (!root || root.IsNull()) throw InputError(path, 0, "empty world file");
   const Section top(reader, root, "world",
@@ -471,7 +454,8 @@ World ReadWorldFile(const std::string& path) {
   try {
     world.map = ReadMapServer(world.map_path).map;
   } catch (const InputError& e) {
-    throw InputError(path, LineOf(map_node), std::string("cannot load the map: ") + e.what());
+    throw InputError(path, YamlFile::Line(map_node),
+                     std::string("cannot load the map: ") + e.what());
   }
   if (world.map.empty()) reader.Fail(map_node, "map: the map is empty");
 
