@@ -6,3 +6,5 @@ target_compile_definitions(bench_io PRIVATE SIGHTLINE_DATA_DIR="${SIGHTLINE_DATA
 add_executable(bench_sim bench_sim.cc)
 target_link_libraries(bench_sim PRIVATE sightline::sim sightline::io benchmark::benchmark)
 target_compile_definitions(bench_sim PRIVATE SIGHTLINE_DATA_DIR="${SIGHTLINE_DATA_DIR}")
+add_executable(bench_grid bench_grid.cc)
+target_link_libraries(bench_grid PRIVATE sightline::grid benchmark::benchmark)
