@@ -1,3 +1,4 @@
+add_subdirectory(eval)
 add_subdirectory(sightline)
 if(SIGHTLINE_BUILD_BENCHMARKS)
   add_subdirectory(bench)
