@@ -48,6 +48,9 @@ endif()
 # Components: arrows only point right (frontends -> estimation -> exploration);
 # estimation/geometry is the shared vocabulary every component may use.
 add_subdirectory(estimation/geometry)
+add_subdirectory(estimation/grid)
+add_subdirectory(estimation/belief)
+add_subdirectory(estimation/rbpf)
 add_subdirectory(frontends/sensors)
 add_subdirectory(frontends/io)
 add_subdirectory(frontends/sim)

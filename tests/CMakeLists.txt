@@ -4,6 +4,8 @@ target_link_libraries(sightline_test_support PUBLIC sightline_options sightline:
                       GTest::gtest)
 
 add_subdirectory(estimation/geometry)
+add_subdirectory(estimation/grid)
+add_subdirectory(estimation/rbpf)
 add_subdirectory(frontends/io)
 add_subdirectory(frontends/sim)
 add_subdirectory(tools)

@@ -32,9 +32,9 @@ Result RunCli(std::vector<std::string> args) {
   return {code, out.str(), err.str()};
 }
 
-const std::vector<std::string> kCommands = {"simulate", "world",   "check",      "slam",
-                                            "eval",     "detect",  "intrinsics", "calibrate",
-                                            "posegraph", "crosscheck", "explore", "report"};
+const std::vector<std::string> kCommands = {"simulate",  "world",      "check",      "slam",
+                                            "eval",      "detect",     "intrinsics", "calibrate",
+                                            "posegraph", "crosscheck", "explore",    "report"};
 
 TEST(Cli, HelpListsEverySubcommand) {
   const Result r = RunCli({"--help"});
@@ -64,6 +64,43 @@ TEST(Cli, PlannedCommandsSayNotBuiltYet) {
   EXPECT_NE(r.err.find("not built yet"), std::string::npos);
 }
 
+TEST(Cli, EvalRelationsScoresMitCsailRawOdometry) {
+  const std::string csv = testing::ScratchDir() + "/per_relation.csv";
+  const Result r =
+      RunCli({"eval", "relations", "--trajectory", testing::DataPath("slam/mit-csail.clf.gz"),
+              "--relations", testing::DataPath("slam/mit-csail.relations"), "--per-relation", csv});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["relations"], 1172);
+  EXPECT_EQ(j["used"], 1172);
+  EXPECT_EQ(j["skipped"], 0);
+  EXPECT_EQ(j["corrected_by_odometry"], 0);
+  // data/slam: 1.681 ± 5.292 m (population std; metricEvaluator's n - 1
+  // gives 5.294), max 22.97, 5.07 ± 8.24 deg (tests/tools/eval_test.cc).
+  EXPECT_NEAR(j["trans_m"]["mean"].get<double>(), 1.681, 0.0005);
+  EXPECT_NEAR(j["trans_m"]["std"].get<double>(), 5.294, 0.0005);
+  EXPECT_NEAR(j["trans_m"]["max"].get<double>(), 22.97, 0.005);
+  EXPECT_NEAR(j["trans_sq_m2"]["mean"].get<double>(), 30.8, 0.05);
+  EXPECT_NEAR(j["rot_deg"]["mean"].get<double>(), 5.07, 0.005);
+  EXPECT_NEAR(j["rot_deg"]["std"].get<double>(), 8.24, 0.005);
+  EXPECT_EQ(j["rot_sq_deg2"]["count"], 1172);
+  EXPECT_NE(r.err.find("translational 1.681 ± 5.294 m"), std::string::npos) << r.err;
+  std::ifstream in(csv);
+  std::string header;
+  std::getline(in, header);
+  EXPECT_EQ(header, "line,t1_s,t2_s,status,trans_m,rot_deg,corrected_by_odometry");
+  int rows = 0;
+  for (std::string line; std::getline(in, line);) ++rows;
+  EXPECT_EQ(rows, 1172);
+
+  // A trajectory in another time base matches nothing: an error, not zeros.
+  const Result off = RunCli(
+      {"eval", "relations", "--trajectory", testing::DataPath("slam/mit-csail.clf.gz"),
+       "--relations", testing::DataPath("slam/mit-csail.relations"), "--time-offset", "1e6"});
+  EXPECT_EQ(off.code, kExitInputError);
+  EXPECT_NE(off.err.find("none of the 1172 relations"), std::string::npos) << off.err;
+}
+
 TEST(Cli, CheckReportsFileLineAndProblem) {
   const std::string bad = testing::WriteScratchFile(
       "bad.g2o", "VERTEX_SE2 0 0 0 0\nVERTEX_SE2 1 1 0 0\nEDGE_SE2 0 1 1 0 0 1 0 0 1 0\n");
@@ -88,12 +125,12 @@ TEST(Cli, GenerateWorldThenSimulateWritesLogAndTruth) {
 
   // A short drive from the start pose along the loop's first corridor.
   const double x0 = world["start"][0], y0 = world["start"][1], yaw0 = world["start"][2];
-  std::ofstream(dir + "/path.txt") << "# test path\n"
-                                   << x0 + 4.0 * std::cos(yaw0) << " "
-                                   << y0 + 4.0 * std::sin(yaw0) << "\n";
+  std::ofstream(dir + "/path.txt")
+      << "# test path\n"
+      << x0 + 4.0 * std::cos(yaw0) << " " << y0 + 4.0 * std::sin(yaw0) << "\n";
   const std::string log_path = dir + "/out/run.log";
   const Result s = RunCli({"simulate", "--world", dir + "/loop/world.yaml", "--path",
-                        dir + "/path.txt", "--seed", "5", "--out", log_path});
+                           dir + "/path.txt", "--seed", "5", "--out", log_path});
   ASSERT_EQ(s.code, 0) << s.err;
   const auto summary = nlohmann::json::parse(s.out);
   EXPECT_NEAR(summary["distance_m"].get<double>(), 4.0, 0.05);
@@ -116,7 +153,7 @@ TEST(Cli, SimulateIntoAWallKeepsTheRunSoFar) {
   std::ofstream(dir + "/path.txt") << x0 + 1.0 << " " << y0 << "\n"
                                    << x0 + 1.0 << " " << y0 + 50.0 << "\n";
   const Result s = RunCli({"simulate", "--world", dir + "/c/world.yaml", "--path",
-                        dir + "/path.txt", "--out", dir + "/run.log"});
+                           dir + "/path.txt", "--out", dir + "/run.log"});
   EXPECT_EQ(s.code, kExitInputError);
   EXPECT_NE(s.err.find("waypoint 2"), std::string::npos) << s.err;
   const RunLog log = io::ReadCarmenLog(dir + "/run.log");

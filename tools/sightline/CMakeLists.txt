@@ -7,7 +7,9 @@ sightline_add_library(cli
     cmd_simulate.cc
     cmd_world.cc
     cmd_check.cc
+    cmd_slam.cc
+    cmd_eval.cc
     cmd_planned.cc
-  DEPS sightline::io sightline::sim yaml-cpp CLI11::CLI11 nlohmann_json::nlohmann_json)
+  DEPS sightline::io sightline::eval sightline::sim sightline::rbpf yaml-cpp CLI11::CLI11 nlohmann_json::nlohmann_json)
 add_executable(sightline main.cc)
 target_link_libraries(sightline PRIVATE sightline::cli)

@@ -30,23 +30,8 @@ void AddPlannedCommands(CLI::App* app, CommandRunner* selected) {
   static double d1 = 0.0;
   static std::vector<std::string> files;
 
-  CLI::App* slam = AddCommand(app, "slam", "RBPF occupancy-grid SLAM on a CARMEN log or run log",
-                              selected, NotBuilt("slam", "issue #3"));
-  slam->add_option("--log", s1, "CARMEN log or run log (.gz ok)")->required();
-  slam->add_option("--particles", n1, "number of particles");
-  slam->add_option("--seed", n2, "random seed");
-  slam->add_option("--threads", d1, "worker threads (results do not depend on it)");
-  slam->add_option("--out", s2, "output directory")->required();
-
-  CLI::App* eval = AddCommand(app, "eval", "accuracy metrics", selected,
-                              NotBuilt("eval", "issue #3"));
-  CLI::App* rel = eval->add_subcommand("relations", "Kümmerle et al. 2009 relation metric");
-  rel->add_option("--trajectory", s1, "estimated trajectory (TUM or CARMEN)")->required();
-  rel->add_option("--relations", s2, "relations file")->required();
-  eval->require_subcommand(1);
-
-  CLI::App* detect = AddCommand(app, "detect", "detect AprilTags in an image, print JSON",
-                                selected, NotBuilt("detect", "issue #4"));
+  CLI::App* detect = AddCommand(app, "detect", "detect AprilTags in an image, print JSON", selected,
+                                NotBuilt("detect", "issue #4"));
   detect->add_option("--image", s1, "image file")->required();
   detect->add_option("--family", s2, "tag family (default tag36h11)");
 
@@ -56,9 +41,9 @@ void AddPlannedCommands(CLI::App* app, CommandRunner* selected) {
   intr->add_option("--board", s1, "chessboard:COLSxROWS:SQUARE_M or target:WORLD");
   intr->add_option("--out", s2, "camera YAML to write");
 
-  CLI::App* calib = AddCommand(app, "calibrate",
-                               "offline camera-network calibration from a run log", selected,
-                               NotBuilt("calibrate", "issue #4"));
+  CLI::App* calib =
+      AddCommand(app, "calibrate", "offline camera-network calibration from a run log", selected,
+                 NotBuilt("calibrate", "issue #4"));
   calib->add_option("--log", s1, "run log")->required();
   calib->add_option("--out", s2, "output directory")->required();
 

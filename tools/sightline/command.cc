@@ -24,6 +24,8 @@ int RunSightline(int argc, char** argv) {
   AddSimulateCommand(&app, &selected);
   AddWorldCommand(&app, &selected);
   AddCheckCommand(&app, &selected);
+  AddSlamCommand(&app, &selected);
+  AddEvalCommand(&app, &selected);
   AddPlannedCommands(&app, &selected);
   try {
     app.parse(argc, argv);

@@ -28,6 +28,8 @@ CLI::App* AddCommand(CLI::App* app, const std::string& name, const std::string& 
 void AddSimulateCommand(CLI::App* app, CommandRunner* selected);
 void AddWorldCommand(CLI::App* app, CommandRunner* selected);
 void AddCheckCommand(CLI::App* app, CommandRunner* selected);
+void AddSlamCommand(CLI::App* app, CommandRunner* selected);
+void AddEvalCommand(CLI::App* app, CommandRunner* selected);
 // Subcommands later issues fill in; they answer "not built yet" (exit 3).
 void AddPlannedCommands(CLI::App* app, CommandRunner* selected);
 

@@ -1,0 +1,361 @@
+#include "estimation/rbpf/rbpf.h"
+
+#include <Eigen/Cholesky>
+#include <Eigen/LU>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+
+#include "estimation/geometry/error.h"
+#include "estimation/geometry/parallel.h"
+
+namespace sightline::rbpf {
+
+namespace {
+
+double LogSumExp(const std::vector<double>& v) {
+  const double m = *std::max_element(v.begin(), v.end());
+  if (!std::isfinite(m)) return m;
+  double s = 0.0;
+  for (double x : v) s += std::exp(x - m);
+  return m + std::log(s);
+}
+
+// Stream id of particle i at update t (Rng::Fork).
+uint64_t Stream(int update, int particle) {
+  return (static_cast<uint64_t>(update) << 20) ^ static_cast<uint64_t>(particle);
+}
+
+void CheckScan(const LaserScan& scan) {
+  if (!scan.pose_odom_robot.IsFinite() || !scan.pose_odom_laser.IsFinite()) {
+    throw InputError("scan at t=" + std::to_string(scan.time_s) + ": non-finite odometry pose");
+  }
+  for (double r : scan.ranges_m) {
+    if (!std::isfinite(r) || r < 0) {
+      throw InputError("scan at t=" + std::to_string(scan.time_s) +
+                       ": range is negative or not finite");
+    }
+  }
+}
+
+}  // namespace
+
+bool RbpfOptions::IsValid(std::string* why) const {
+  auto fail = [&](const std::string& m) {
+    if (why != nullptr) *why = m;
+    return false;
+  };
+  if (num_particles < 1) return fail("num_particles must be >= 1");
+  if (!grid.IsValid(why) || !matcher.IsValid(why)) return false;
+  for (double a : motion_alphas)
+    if (!(a >= 0) || !std::isfinite(a)) return fail("motion alphas must be >= 0");
+  if (!(linear_update_m >= 0) || !(angular_update_rad >= 0)) return fail("update distances");
+  if (!(resample_threshold >= 0 && resample_threshold <= 1)) {
+    return fail("resample_threshold must be in [0, 1]");
+  }
+  if (!(proposal_linear_range_m > 0) || !(proposal_angular_range_rad > 0) ||
+      proposal_steps < 1 || proposal_steps > 4) {
+    return fail("proposal ranges must be > 0 and proposal_steps in [1, 4]");
+  }
+  if (!(observation_gain > 0)) return fail("observation_gain must be > 0");
+  if (!(place_cell_m > 0)) return fail("place_cell_m must be > 0");
+  return true;
+}
+
+RbpfMapper::RbpfMapper(const RbpfOptions& options, uint64_t seed)
+    : options_(options),
+      matcher_(options.matcher),
+      motion_(options.motion_alphas),
+      rng_(seed) {
+  std::string why;
+  if (!options_.IsValid(&why)) throw InputError("RBPF options: " + why);
+}
+
+void RbpfMapper::Initialize(const LaserScan& scan) {
+  Particle p(options_.grid);
+  p.pose = scan.pose_odom_robot;
+  p.map.IntegrateScan(scan.ranges_m, scan.angle_min_rad, scan.angle_increment_rad,
+                      scan.max_range_m, p.pose * scan.pose_robot_laser());
+  auto node = std::make_shared<TrajectoryNode>();
+  node->pose = p.pose;
+  node->time_s = scan.time_s;
+  node->update = 0;
+  p.node = node;
+  particles_.assign(static_cast<size_t>(options_.num_particles), p);
+  last_odometry_ = scan.pose_odom_robot;
+}
+
+UpdateReport RbpfMapper::AddScan(const LaserScan& scan) {
+  CheckScan(scan);
+  UpdateReport report;
+  if (particles_.empty()) {
+    Initialize(scan);
+    scan_geometry_ = scan;
+    report.updated = true;
+    report.neff = options_.num_particles;
+    return report;
+  }
+  const Pose2 moved = Between(last_odometry_, scan.pose_odom_robot);
+  if (std::hypot(moved.x, moved.y) < options_.linear_update_m &&
+      std::abs(moved.yaw) < options_.angular_update_rad) {
+    return report;
+  }
+  scan_geometry_ = scan;
+  ++num_updates_;
+  const PreparedScan prepared = matcher_.Prepare(scan, options_.grid.resolution_m);
+  const Pose2 odom_from = last_odometry_, odom_to = scan.pose_odom_robot;
+  const int n = static_cast<int>(particles_.size());
+  std::vector<char> matched(particles_.size(), 0);
+
+  // 1. Proposal and weights, per particle.
+  ParallelFor(n, options_.threads, [&](int i) {
+    Particle& p = particles_[i];
+    Rng rng = rng_.Fork(Stream(num_updates_, i));
+    const Pose2 predicted = OdometryMotionModel::Predict(p.pose, odom_from, odom_to);
+    const MatchResult match = matcher_.Optimize(p.map, prepared, predicted);
+    double delta_log_weight;
+    Pose2 new_pose;
+    if (match.success) {
+      // Improved proposal around the optimum (Grisetti 2007, Eq. 9-12).
+      const int k = options_.proposal_steps;
+      const double dl = options_.proposal_linear_range_m / k;
+      const double da = options_.proposal_angular_range_rad / k;
+      std::vector<Eigen::Vector3d> xs;
+      std::vector<double> log_tau;
+      for (int ix = -k; ix <= k; ++ix)
+        for (int iy = -k; iy <= k; ++iy)
+          for (int ia = -k; ia <= k; ++ia) {
+            const Pose2 x(match.pose.x + ix * dl, match.pose.y + iy * dl, match.pose.yaw + ia * da);
+            const double ll = matcher_.Evaluate(p.map, prepared, x).log_likelihood;
+            xs.push_back(x.vector());
+            log_tau.push_back(ll + motion_.LogLikelihood(p.pose, x, odom_from, odom_to));
+          }
+      const double log_eta = LogSumExp(log_tau);
+      Eigen::Vector3d mu = Eigen::Vector3d::Zero();
+      std::vector<double> w(xs.size());
+      for (size_t j = 0; j < xs.size(); ++j) {
+        w[j] = std::exp(log_tau[j] - log_eta);
+        Eigen::Vector3d d = xs[j] - xs[xs.size() / 2];
+        d.z() = NormalizeAngle(d.z());
+        mu += w[j] * d;
+      }
+      Eigen::Matrix3d sigma = Eigen::Matrix3d::Zero();
+      for (size_t j = 0; j < xs.size(); ++j) {
+        Eigen::Vector3d d = xs[j] - xs[xs.size() / 2];
+        d.z() = NormalizeAngle(d.z());
+        d -= mu;
+        sigma += w[j] * d * d.transpose();
+      }
+      mu += xs[xs.size() / 2];
+      const Eigen::LLT<Eigen::Matrix3d> llt(sigma);
+      Eigen::Vector3d sample = mu;
+      if (llt.info() == Eigen::Success) {
+        sample += llt.matrixL() * Eigen::Vector3d(rng.Gaussian(), rng.Gaussian(), rng.Gaussian());
+      }
+      new_pose = Pose2::FromVector(sample);
+      delta_log_weight = log_eta;
+      matched[i] = 1;
+    } else {
+      new_pose = motion_.Sample(p.pose, odom_from, odom_to, rng);
+      delta_log_weight = matcher_.Evaluate(p.map, prepared, new_pose).log_likelihood;
+    }
+    p.pose = new_pose;
+    p.log_weight += delta_log_weight;
+    p.total_log_weight += delta_log_weight;
+  });
+  for (char m : matched) report.matched_particles += m;
+
+  // 2. Selective resampling.
+  report.neff = Neff();
+  if (report.neff < options_.resample_threshold * n) {
+    Resample();
+    report.resampled = true;
+  }
+  // 3. Map update.
+  last_odometry_ = odom_to;
+  IntegrateScanIntoMaps(scan, scan.time_s);
+  report.updated = true;
+  return report;
+}
+
+std::vector<double> RbpfMapper::NormalizedWeights() const {
+  std::vector<double> w(particles_.size(), 0.0);
+  if (particles_.empty()) return w;
+  const double gain = 1.0 / (options_.observation_gain * static_cast<double>(particles_.size()));
+  double max_lw = -std::numeric_limits<double>::infinity();
+  for (const Particle& p : particles_) max_lw = std::max(max_lw, p.log_weight);
+  double sum = 0.0;
+  for (size_t i = 0; i < particles_.size(); ++i) {
+    w[i] = std::exp(gain * (particles_[i].log_weight - max_lw));
+    sum += w[i];
+  }
+  for (double& x : w) x /= sum;
+  return w;
+}
+
+double RbpfMapper::Neff() const {
+  double s = 0.0;
+  for (double w : NormalizedWeights()) s += w * w;
+  return s > 0.0 ? 1.0 / s : 0.0;
+}
+
+int RbpfMapper::BestParticleIndex() const {
+  int best = 0;
+  for (size_t i = 1; i < particles_.size(); ++i) {
+    if (particles_[i].total_log_weight > particles_[best].total_log_weight) best = static_cast<int>(i);
+  }
+  return best;
+}
+
+void RbpfMapper::Resample() {
+  // Low-variance (systematic) resampling, Thrun et al. 2005, Table 4.4.
+  const std::vector<double> w = NormalizedWeights();
+  const size_t n = particles_.size();
+  std::vector<Particle> next;
+  next.reserve(n);
+  const double step = 1.0 / static_cast<double>(n);
+  double r = rng_.Uniform() * step;
+  double c = w[0];
+  size_t i = 0;
+  for (size_t m = 0; m < n; ++m) {
+    const double u = r + static_cast<double>(m) * step;
+    while (u > c && i + 1 < n) c += w[++i];
+    next.push_back(particles_[i]);
+    next.back().log_weight = 0.0;
+  }
+  particles_ = std::move(next);
+  ++num_resamplings_;
+}
+
+void RbpfMapper::IntegrateScanIntoMaps(const LaserScan& scan, double time_s) {
+  const Pose2 robot_laser = scan.pose_robot_laser();
+  const int update = num_updates_;
+  ParallelFor(static_cast<int>(particles_.size()), options_.threads, [&](int i) {
+    Particle& p = particles_[i];
+    p.map.IntegrateScan(scan.ranges_m, scan.angle_min_rad, scan.angle_increment_rad,
+                        scan.max_range_m, p.pose * robot_laser);
+    auto node = std::make_shared<TrajectoryNode>();
+    node->pose = p.pose;
+    node->time_s = time_s;
+    node->update = update;
+    node->parent = p.node;
+    p.node = std::move(node);
+  });
+}
+
+std::vector<TrajectoryNode> RbpfMapper::Trajectory(int particle) const {
+  std::vector<TrajectoryNode> out;
+  for (const TrajectoryNode* n = particles_.at(static_cast<size_t>(particle)).node.get();
+       n != nullptr; n = n->parent.get()) {
+    out.push_back(*n);
+    out.back().parent.reset();
+  }
+  std::reverse(out.begin(), out.end());
+  return out;
+}
+
+double RbpfMapper::MapEntropy() const {
+  const std::vector<double> w = NormalizedWeights();
+  double h = 0.0;
+  for (size_t i = 0; i < particles_.size(); ++i) h += w[i] * particles_[i].map.Entropy();
+  return h;
+}
+
+double RbpfMapper::TrajectoryEntropy() const {
+  if (particles_.empty()) return 0.0;
+  const std::vector<double> w = NormalizedWeights();
+  const int updates = num_updates_ + 1;
+  // Weighted first and second moments of the particles' poses per update.
+  // Yaw is averaged relative to the best particle's to avoid wrap-around.
+  std::vector<Eigen::Vector3d> sum(updates, Eigen::Vector3d::Zero());
+  std::vector<Eigen::Matrix3d> sum2(updates, Eigen::Matrix3d::Zero());
+  std::vector<double> ref_yaw(updates, 0.0);
+  std::vector<Eigen::Vector2d> ref_xy(updates, Eigen::Vector2d::Zero());
+  const int best = BestParticleIndex();
+  for (const TrajectoryNode* n = particles_[best].node.get(); n != nullptr; n = n->parent.get()) {
+    ref_yaw[n->update] = n->pose.yaw;
+    ref_xy[n->update] = n->pose.translation();
+  }
+  for (size_t i = 0; i < particles_.size(); ++i) {
+    for (const TrajectoryNode* n = particles_[i].node.get(); n != nullptr; n = n->parent.get()) {
+      const Eigen::Vector3d v(n->pose.x - ref_xy[n->update].x(), n->pose.y - ref_xy[n->update].y(),
+                              NormalizeAngle(n->pose.yaw - ref_yaw[n->update]));
+      sum[n->update] += w[i] * v;
+      sum2[n->update] += w[i] * v * v.transpose();
+    }
+  }
+  // Entropy of each update's Gaussian, Eq. 14: 0.5 log((2 pi e)^3 |Sigma|).
+  // Sigma is floored at half a cell and half a degree per axis: a finite
+  // particle set collapses to one pose far back in time (the paper's remark
+  // that |Sigma| -> 0 there), and the floor keeps the entropy finite.
+  const double floor_xy = std::pow(0.5 * options_.grid.resolution_m, 2);
+  const double floor_yaw = std::pow(0.5 * M_PI / 180.0, 2);
+  std::map<std::pair<int, int>, std::pair<double, int>> places;
+  for (int t = 0; t < updates; ++t) {
+    Eigen::Matrix3d cov = sum2[t] - sum[t] * sum[t].transpose();
+    cov(0, 0) += floor_xy;
+    cov(1, 1) += floor_xy;
+    cov(2, 2) += floor_yaw;
+    const double h = 0.5 * (3.0 * std::log(2.0 * M_PI * M_E) + std::log(cov.determinant()));
+    const std::pair<int, int> place{static_cast<int>(std::floor(ref_xy[t].x() / options_.place_cell_m)),
+                                    static_cast<int>(std::floor(ref_xy[t].y() / options_.place_cell_m))};
+    auto& acc = places[place];
+    acc.first += h;
+    acc.second += 1;
+  }
+  double total = 0.0;
+  for (const auto& [place, acc] : places) total += acc.first / acc.second;
+  return total / static_cast<double>(places.size());
+}
+
+std::unique_ptr<Belief> RbpfMapper::Clone() const { return std::make_unique<RbpfMapper>(*this); }
+
+void RbpfMapper::IntegratePredictedObservations(const PlannedPath& path, Rng& rng) {
+  if (particles_.empty() || path.poses_map_robot.size() < 2) return;
+  // Draw the particle whose map generates the observations (Eq. 20).
+  const std::vector<double> w = NormalizedWeights();
+  double u = rng.Uniform(), c = 0.0;
+  size_t v = 0;
+  for (; v + 1 < w.size(); ++v) {
+    c += w[v];
+    if (u < c) break;
+  }
+  const Particle& source = particles_[v];
+  const grid::OccupancyGrid source_map = source.map;  // shares tiles, survives resampling
+  // The path is planned in the best particle's frame; replay its relative
+  // motion as odometry from the current odometry pose.
+  const Pose2 start = path.poses_map_robot.front();
+  const Pose2 source_start = source.pose;
+  const Pose2 odom_start = last_odometry_;
+  const Pose2 robot_laser = scan_geometry_.pose_robot_laser();
+  double time_s = scan_geometry_.time_s;
+  for (size_t k = 1; k < path.poses_map_robot.size(); ++k) {
+    const Pose2 rel = Between(start, path.poses_map_robot[k]);
+    LaserScan scan = scan_geometry_;
+    time_s += 0.1;
+    scan.time_s = time_s;
+    scan.pose_odom_robot = odom_start * rel;
+    scan.pose_odom_laser = scan.pose_odom_robot * robot_laser;
+    // Ray cast in the source particle's map from its corresponding pose.
+    const Pose2 laser = source_start * rel * robot_laser;
+    for (size_t b = 0; b < scan.ranges_m.size(); ++b) {
+      const double a = laser.yaw + scan.BeamAngle(b);
+      const Eigen::Vector2d dir(std::cos(a), std::sin(a));
+      const double step = 0.5 * options_.grid.resolution_m;
+      double r = scan.max_range_m;
+      for (double s = step; s < scan.max_range_m; s += step) {
+        const CellIndex cell = source_map.WorldToCell(laser.translation() + s * dir);
+        if (source_map.IsOccupied(cell)) {
+          r = s;
+          break;
+        }
+        if (!source_map.IsKnown(cell)) break;  // unknown: no prediction past it (max range)
+      }
+      scan.ranges_m[b] = r;
+    }
+    AddScan(scan);
+  }
+}
+
+}  // namespace sightline::rbpf

@@ -1,0 +1,152 @@
+// Rao-Blackwellized particle filter for occupancy-grid SLAM (Murphy 1999;
+// Grisetti, Stachniss, Burgard 2007, "Improved techniques for grid mapping
+// with Rao-Blackwellized particle filters"; Stachniss et al. 2005, Sec. III).
+//
+// Each particle is a trajectory hypothesis with its own map. An update
+// (triggered when the odometry moved linear_update_m or angular_update_rad):
+//  1. per particle, in parallel: predict with odometry, scan-match against the
+//     particle's own map, and if the match succeeded draw the new pose from
+//     the improved proposal N(mu, Sigma), fitted to K poses x_j around the
+//     optimum with tau_j = p(z | m, x_j) p(x_j | x_{t-1}, u); the weight
+//     grows by the normalizer eta = sum_j tau_j (Grisetti 2007, Eq. 9-20).
+//     If the match failed, sample the motion model and weight by p(z|m,x).
+//  2. selective resampling (Grisetti 2007, Sec. V): when
+//     N_eff = 1 / sum w_i^2 < resample_threshold * N, low-variance
+//     resampling (Thrun et al. 2005, Table 4.4). Resampled particles share
+//     map tiles and trajectory nodes with their parent (copy-on-write).
+//  3. per particle, in parallel: integrate the scan into its map.
+// Every random draw of particle i at update t comes from a generator forked
+// from (seed, t, i), so the result is identical for any thread count.
+//
+// Weights: the beams of one scan are far from independent, so the raw scan
+// likelihood makes weights degenerate; as GMapping does (its "ogain"), the
+// normalized weights are exp(gain * (log w - max log w)) with
+// gain = 1 / (observation_gain * N).
+//
+// Entropy (Stachniss et al. 2005, Sec. IV): Eq. 11,
+//   H(x_1:t, m) ~= H(x_1:t) + sum_i w_i H(m_i),
+// with the map entropy of Eq. 12 (area-weighted, estimation/grid) and the
+// trajectory entropy of Eq. 13: the entropy of a Gaussian fitted to the
+// particles' poses at each update, averaged first over the updates made at
+// the same place (a cell of place_cell_m) and then over places, to reduce the
+// dependency between entropies when the robot returns to a place (the
+// paper's remark below Eq. 14).
+#ifndef SIGHTLINE_ESTIMATION_RBPF_RBPF_H_
+#define SIGHTLINE_ESTIMATION_RBPF_RBPF_H_
+
+#include <array>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "estimation/belief/belief.h"
+#include "estimation/geometry/random.h"
+#include "estimation/grid/occupancy_grid.h"
+#include "estimation/rbpf/motion_model.h"
+#include "estimation/rbpf/scan_matcher.h"
+#include "frontends/sensors/sensor_data.h"
+
+namespace sightline::rbpf {
+
+struct RbpfOptions {
+  int num_particles = 30;
+  grid::GridOptions grid;
+  ScanMatcherOptions matcher;
+  // Odometry noise of the motion model (Probabilistic Robotics Table 5.6),
+  // applied to the whole increment between two updates.
+  std::array<double, 4> motion_alphas{0.01, 0.0025, 0.01, 0.0025};
+  double linear_update_m = 0.5;
+  double angular_update_rad = 0.25;
+  double resample_threshold = 0.5;  // fraction of num_particles
+  // Improved proposal: the K = (2 * proposal_steps + 1)^3 poses x_j lie on a
+  // grid of +-proposal_linear_range_m (x, y) and +-proposal_angular_range_rad.
+  double proposal_linear_range_m = 0.02;
+  double proposal_angular_range_rad = 0.01;
+  int proposal_steps = 1;
+  double observation_gain = 3.0;  // GMapping's ogain
+  double place_cell_m = 1.0;      // trajectory entropy: size of a "place"
+  int threads = 0;                // <= 0: all cores
+
+  bool IsValid(std::string* why) const;
+};
+
+// One pose of one particle's trajectory; particles share their common past.
+struct TrajectoryNode {
+  Pose2 pose;
+  double time_s = 0.0;
+  int update = 0;  // index of the filter update that made it
+  std::shared_ptr<const TrajectoryNode> parent;
+};
+
+struct Particle {
+  Pose2 pose;
+  double log_weight = 0.0;        // since the last resampling
+  double total_log_weight = 0.0;  // whole history (picks the best particle)
+  grid::OccupancyGrid map;
+  std::shared_ptr<const TrajectoryNode> node;
+  explicit Particle(const grid::GridOptions& o) : map(o) {}
+};
+
+struct UpdateReport {
+  bool updated = false;
+  bool resampled = false;
+  double neff = 0.0;
+  int matched_particles = 0;  // scan match succeeded
+};
+
+class RbpfMapper : public Belief {
+ public:
+  // Throws InputError for invalid options.
+  RbpfMapper(const RbpfOptions& options, uint64_t seed);
+
+  // Feeds one scan (its pose_odom_robot is the odometry). The first scan
+  // initializes the filter at that odometry pose; later ones update it once
+  // the robot moved enough. Throws InputError for a scan with non-finite
+  // poses or ranges.
+  UpdateReport AddScan(const LaserScan& scan);
+
+  const RbpfOptions& options() const { return options_; }
+  const std::vector<Particle>& particles() const { return particles_; }
+  std::vector<double> NormalizedWeights() const;
+  double Neff() const;
+  int BestParticleIndex() const;
+  int num_updates() const { return num_updates_; }
+  int num_resamplings() const { return num_resamplings_; }
+  bool initialized() const { return !particles_.empty(); }
+  // The odometry pose of the last update.
+  const Pose2& last_update_odometry() const { return last_odometry_; }
+
+  // Trajectory of a particle, oldest first.
+  std::vector<TrajectoryNode> Trajectory(int particle) const;
+
+  double MapEntropy() const;         // sum_i w_i H(m_i)   (Eq. 11, second term)
+  double TrajectoryEntropy() const;  // Eq. 13 over places
+  // Belief
+  std::string Name() const override { return "rbpf"; }
+  double Entropy() const override { return TrajectoryEntropy() + MapEntropy(); }
+  std::unique_ptr<Belief> Clone() const override;
+  // Simulates the scans a particle drawn by weight would see along 'path'
+  // (ray casting in its map, beams stop at the first occupied or unknown
+  // cell) and feeds them to this filter with the path's odometry, so the
+  // particles are scan-matched, weighted and resampled as in a real update.
+  void IntegratePredictedObservations(const PlannedPath& path, Rng& rng) override;
+
+ private:
+  void Initialize(const LaserScan& scan);
+  void Resample();
+  void IntegrateScanIntoMaps(const LaserScan& scan, double time_s);
+
+  RbpfOptions options_;
+  ScanMatcher matcher_;
+  OdometryMotionModel motion_;
+  Rng rng_;
+  std::vector<Particle> particles_;
+  Pose2 last_odometry_;
+  LaserScan scan_geometry_;  // the last real scan, for predicted scans
+  int num_updates_ = 0;
+  int num_resamplings_ = 0;
+};
+
+}  // namespace sightline::rbpf
+
+#endif  // SIGHTLINE_ESTIMATION_RBPF_RBPF_H_

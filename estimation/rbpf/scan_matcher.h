@@ -1,0 +1,107 @@
+// Scan matching of a laser scan against a particle's own occupancy grid, for
+// the improved proposal of the RBPF (Grisetti, Stachniss, Burgard 2007,
+// "Improved techniques for grid mapping with Rao-Blackwellized particle
+// filters", IEEE T-RO 23(1), Sec. IV).
+//
+// Why this matcher: the map is different for every particle and changes at
+// every update, so anything precomputed per map (a likelihood field / distance
+// transform, a multi-resolution pyramid as in Olson 2009 or Cartographer)
+// would have to be rebuilt 30x per update. Instead, as GMapping does, each
+// beam end point looks for the nearest occupied cell within a small kernel
+// (+-1 cell) whose cell one step back along the beam is free (so a wall seen
+// from its other side does not match), and distances are measured to that
+// cell's mean hit position (sub-cell accurate). The score
+//   s(x) = sum_beams exp(-d^2 / (2 sigma_s^2))
+// is maximized by hill climbing from the odometry prediction with
+// step-halving (GMapping's ScanMatcher::optimize), and the per-beam
+// log-likelihood
+//   log p(z | m, x) = sum_beams -min(d, d_max)^2 / (2 sigma_l^2)
+// (d_max = (kernel_cells + 1) cells for beams without a match) drives the
+// proposal and the weights. GMapping uses exp(-d^2 / 0.05) with d in metres,
+// nearly flat over its +-1 cell kernel, so its score mostly counts matched
+// beams and localizes to about a cell; a sigma of a fraction of a cell makes
+// the optimum sharp at the sub-cell hit means. The hill climber's result is
+// then refined by robust point-to-point ICP against the matched hit means
+// (closed-form 2D Procrustes per iteration), which converges to the sub-cell
+// optimum in a few evaluations where step-halving would need dozens. Cost
+// per evaluation: beams x kernel cells.
+#ifndef SIGHTLINE_ESTIMATION_RBPF_SCAN_MATCHER_H_
+#define SIGHTLINE_ESTIMATION_RBPF_SCAN_MATCHER_H_
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "estimation/geometry/pose2.h"
+#include "estimation/grid/occupancy_grid.h"
+#include "frontends/sensors/sensor_data.h"
+
+namespace sightline::rbpf {
+
+struct ScanMatcherOptions {
+  int kernel_cells = 1;           // search radius around each end point
+  double score_sigma_m = 0.02;       // sigma_s
+  double likelihood_sigma_m = 0.03;  // sigma_l
+  double max_range_m = 20.0;      // beams longer than this are not matched
+  int beam_step = 1;              // use every beam_step-th beam
+  double linear_step_m = 0.05;    // initial hill-climbing steps (GMapping lstep/astep)
+  double angular_step_rad = 0.05;
+  int refinements = 5;            // step halvings (GMapping "iterations")
+  int max_evaluations = 120;      // hill-climbing evaluations per optimization
+  // Heading sweep before hill climbing (see Optimize), and the beam subset
+  // (every coarse_beam_step-th beam) the sweep and the hill climbing use;
+  // the final ICP refinement and the likelihood use every beam.
+  double yaw_search_rad = 0.35;
+  double yaw_search_step_rad = 0.025;
+  int coarse_beam_step = 3;
+  // A match counts as successful when this fraction of the used beams
+  // matched a map cell; otherwise the filter falls back to odometry.
+  double min_matched_fraction = 0.3;
+
+  bool IsValid(std::string* why) const;
+};
+
+// A scan reduced to what matching needs: end points and "one cell before"
+// points in the robot frame, for the beams that returned within max_range_m.
+struct PreparedScan {
+  std::vector<Eigen::Vector2d> end_points_robot;
+  std::vector<Eigen::Vector2d> free_points_robot;
+  size_t size() const { return end_points_robot.size(); }
+};
+
+struct MatchEvaluation {
+  double score = 0.0;
+  double log_likelihood = 0.0;
+  int matched = 0;
+};
+
+struct MatchResult {
+  Pose2 pose;
+  MatchEvaluation evaluation;
+  int evaluations = 0;
+  bool success = false;
+};
+
+class ScanMatcher {
+ public:
+  explicit ScanMatcher(const ScanMatcherOptions& options) : options_(options) {}
+  const ScanMatcherOptions& options() const { return options_; }
+
+  PreparedScan Prepare(const LaserScan& scan, double resolution_m) const;
+  MatchEvaluation Evaluate(const grid::OccupancyGrid& map, const PreparedScan& scan,
+                           const Pose2& pose_map_robot) const;
+  MatchResult Optimize(const grid::OccupancyGrid& map, const PreparedScan& scan,
+                       const Pose2& initial_pose_map_robot) const;
+
+ private:
+  MatchEvaluation Evaluate(const grid::OccupancyGrid& map, const PreparedScan& scan,
+                           const Pose2& pose_map_robot, double score_sigma_m,
+                           size_t stride) const;
+  Pose2 Refine(const grid::OccupancyGrid& map, const PreparedScan& scan, const Pose2& initial,
+               int* evaluations) const;
+  ScanMatcherOptions options_;
+};
+
+}  // namespace sightline::rbpf
+
+#endif  // SIGHTLINE_ESTIMATION_RBPF_SCAN_MATCHER_H_

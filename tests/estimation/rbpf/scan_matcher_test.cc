@@ -1,0 +1,80 @@
+#include "estimation/rbpf/scan_matcher.h"
+
+#include <gtest/gtest.h>
+
+#include "frontends/sim/simulator.h"
+#include "frontends/sim/world_gen.h"
+#include "tests/support/test_support.h"
+
+namespace sightline::rbpf {
+namespace {
+
+// A map built from noise-free scans of the generated loop world at known
+// poses, then a scan from a nearby pose matched from a perturbed start.
+class ScanMatcherTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    sim::GeneratedWorldOptions o;
+    o.kind = sim::GeneratedWorldOptions::Kind::kLoop;
+    world_ = sim::GenerateWorld(o);
+    // Walls of the generated world lie on cell boundaries; the 1 cm range
+    // noise spreads end points over both sides, as real walls do anywhere.
+    world_.laser.range_noise_stddev_m = 0.01;
+  }
+  LaserScan ScanAt(const Pose2& pose) {
+    World w = world_;
+    w.start_pose_map_robot = pose;
+    sim::Simulator sim(w, {}, ++seed_);
+    LaserScan s = sim.SimulateScan();
+    // Put the scan in the map frame (odometry = truth here).
+    s.pose_odom_robot = pose;
+    s.pose_odom_laser = pose * w.laser.pose_robot_laser;
+    return s;
+  }
+  World world_;
+  uint64_t seed_ = 0;
+};
+
+TEST_F(ScanMatcherTest, RecoversThePoseFromAPerturbedStart) {
+  grid::OccupancyGrid map{grid::GridOptions{}};
+  const Pose2 p0 = world_.start_pose_map_robot;
+  for (double dx : {0.0, 0.3, 0.6}) {
+    const Pose2 p = p0 * Pose2(dx, 0.0, 0.0);
+    const LaserScan s = ScanAt(p);
+    map.IntegrateScan(s.ranges_m, s.angle_min_rad, s.angle_increment_rad, s.max_range_m,
+                      p * s.pose_robot_laser());
+  }
+  const ScanMatcher matcher{ScanMatcherOptions{}};
+  const Pose2 truth = p0 * Pose2(0.45, 0.05, 0.03);
+  const PreparedScan scan = matcher.Prepare(ScanAt(truth), map.resolution_m());
+  ASSERT_GT(scan.size(), 100u);
+  const Pose2 start = truth * Pose2(0.06, -0.04, 0.035);
+  const MatchResult r = matcher.Optimize(map, scan, start);
+  EXPECT_TRUE(r.success);
+  // From 7 cm / 2 deg off to within 2 cm / 0.3 deg: the scan sees the loop's
+  // corridor walls, which constrain the along-corridor direction only weakly.
+  EXPECT_TRUE(testing::Pose2Near(truth, r.pose, 0.02, 0.005)) << r.evaluations << " evaluations";
+  EXPECT_GT(r.evaluation.score, matcher.Evaluate(map, scan, start).score);
+  EXPECT_GT(r.evaluation.log_likelihood, matcher.Evaluate(map, scan, start).log_likelihood);
+}
+
+TEST_F(ScanMatcherTest, FailsOnAnEmptyMap) {
+  const grid::OccupancyGrid empty{grid::GridOptions{}};
+  const ScanMatcher matcher{ScanMatcherOptions{}};
+  const PreparedScan scan = matcher.Prepare(ScanAt(world_.start_pose_map_robot), 0.05);
+  const MatchResult r = matcher.Optimize(empty, scan, world_.start_pose_map_robot);
+  EXPECT_FALSE(r.success);
+  EXPECT_EQ(r.evaluation.matched, 0);
+}
+
+TEST(ScanMatcherOptions, Validation) {
+  ScanMatcherOptions o;
+  std::string why;
+  EXPECT_TRUE(o.IsValid(&why));
+  o.beam_step = 0;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_NE(why.find("beam_step"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace sightline::rbpf
