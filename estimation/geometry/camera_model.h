@@ -25,12 +25,11 @@ struct CameraIntrinsics {
   // Parameter block layout used by estimators: fx fy cx cy k1 k2 p1 p2 k3.
   static constexpr int kNumParams = 9;
   std::array<double, kNumParams> Params() const {
-    return {fx, fy, cx, cy, distortion[0], distortion[1], distortion[2], distortion[3],
+    return {fx,           fy, cx, cy, distortion[0], distortion[1], distortion[2], distortion[3],
             distortion[4]};
   }
   bool IsValid() const {
-    return width > 0 && height > 0 && fx > 0 && fy > 0 && std::isfinite(cx) &&
-           std::isfinite(cy);
+    return width > 0 && height > 0 && fx > 0 && fy > 0 && std::isfinite(cx) && std::isfinite(cy);
   }
   // Horizontal field of view of the undistorted pinhole, rad.
   double HorizontalFov() const { return 2.0 * std::atan2(0.5 * width, fx); }

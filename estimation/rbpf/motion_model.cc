@@ -43,8 +43,8 @@ std::array<double, 3> OdometryMotionModel::Variances(const OdometryIncrement& u)
           std::max(kMinRotVariance, alphas_[0] * r2 + alphas_[1] * t)};
 }
 
-Pose2 OdometryMotionModel::Sample(const Pose2& pose, const Pose2& odom_from,
-                                  const Pose2& odom_to, Rng& rng) const {
+Pose2 OdometryMotionModel::Sample(const Pose2& pose, const Pose2& odom_from, const Pose2& odom_to,
+                                  Rng& rng) const {
   const OdometryIncrement u = Decompose(odom_from, odom_to);
   const auto var = Variances(u);
   OdometryIncrement noisy;
@@ -59,13 +59,12 @@ Pose2 OdometryMotionModel::Predict(const Pose2& pose, const Pose2& odom_from,
   return pose * Between(odom_from, odom_to);
 }
 
-Eigen::Matrix3d OdometryMotionModel::PredictionCovariance(const Pose2& from,
-                                                         const Pose2& odom_from,
-                                                         const Pose2& odom_to) const {
+Eigen::Matrix3d OdometryMotionModel::PredictionCovariance(const Pose2& from, const Pose2& odom_from,
+                                                          const Pose2& odom_to) const {
   const OdometryIncrement u = Decompose(odom_from, odom_to);
   const auto var = Variances(u);
   const double h = from.yaw + u.rot1;
-  Eigen::Matrix3d j;  // columns: d/d rot1, d/d trans, d/d rot2
+  Eigen::Matrix3d j;                              // columns: d/d rot1, d/d trans, d/d rot2
   j << -u.trans * std::sin(h), std::cos(h), 0.0,  //
       u.trans * std::cos(h), std::sin(h), 0.0,    //
       1.0, 0.0, 1.0;

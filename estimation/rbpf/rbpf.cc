@@ -54,8 +54,8 @@ bool RbpfOptions::IsValid(std::string* why) const {
   if (!(resample_threshold >= 0 && resample_threshold <= 1)) {
     return fail("resample_threshold must be in [0, 1]");
   }
-  if (!(proposal_linear_range_m > 0) || !(proposal_angular_range_rad > 0) ||
-      proposal_steps < 1 || proposal_steps > 4) {
+  if (!(proposal_linear_range_m > 0) || !(proposal_angular_range_rad > 0) || proposal_steps < 1 ||
+      proposal_steps > 4) {
     return fail("proposal ranges must be > 0 and proposal_steps in [1, 4]");
   }
   if (!(observation_gain > 0)) return fail("observation_gain must be > 0");
@@ -64,10 +64,7 @@ bool RbpfOptions::IsValid(std::string* why) const {
 }
 
 RbpfMapper::RbpfMapper(const RbpfOptions& options, uint64_t seed)
-    : options_(options),
-      matcher_(options.matcher),
-      motion_(options.motion_alphas),
-      rng_(seed) {
+    : options_(options), matcher_(options.matcher), motion_(options.motion_alphas), rng_(seed) {
   std::string why;
   if (!options_.IsValid(&why)) throw InputError("RBPF options: " + why);
 }
@@ -75,8 +72,8 @@ RbpfMapper::RbpfMapper(const RbpfOptions& options, uint64_t seed)
 void RbpfMapper::Initialize(const LaserScan& scan) {
   Particle p(options_.grid);
   p.pose = scan.pose_odom_robot;
-  p.map.IntegrateScan(scan.ranges_m, scan.angle_min_rad, scan.angle_increment_rad,
-                      scan.max_range_m, p.pose * scan.pose_robot_laser());
+  p.map.IntegrateScan(scan.ranges_m, scan.angle_min_rad, scan.angle_increment_rad, scan.max_range_m,
+                      p.pose * scan.pose_robot_laser());
   auto node = std::make_shared<TrajectoryNode>();
   node->pose = p.pose;
   node->time_s = scan.time_s;
@@ -203,7 +200,8 @@ double RbpfMapper::Neff() const {
 int RbpfMapper::BestParticleIndex() const {
   int best = 0;
   for (size_t i = 1; i < particles_.size(); ++i) {
-    if (particles_[i].total_log_weight > particles_[best].total_log_weight) best = static_cast<int>(i);
+    if (particles_[i].total_log_weight > particles_[best].total_log_weight)
+      best = static_cast<int>(i);
   }
   return best;
 }
@@ -298,8 +296,9 @@ double RbpfMapper::TrajectoryEntropy() const {
     cov(1, 1) += floor_xy;
     cov(2, 2) += floor_yaw;
     const double h = 0.5 * (3.0 * std::log(2.0 * M_PI * M_E) + std::log(cov.determinant()));
-    const std::pair<int, int> place{static_cast<int>(std::floor(ref_xy[t].x() / options_.place_cell_m)),
-                                    static_cast<int>(std::floor(ref_xy[t].y() / options_.place_cell_m))};
+    const std::pair<int, int> place{
+        static_cast<int>(std::floor(ref_xy[t].x() / options_.place_cell_m)),
+        static_cast<int>(std::floor(ref_xy[t].y() / options_.place_cell_m))};
     auto& acc = places[place];
     acc.first += h;
     acc.second += 1;

@@ -185,7 +185,8 @@ MatchResult ScanMatcher::Optimize(const grid::OccupancyGrid& map, const Prepared
   // from the best heading.
   const size_t coarse_stride = static_cast<size_t>(std::max(1, options_.coarse_beam_step));
   if (options_.yaw_search_rad > 0.0) {
-    const int n = static_cast<int>(std::ceil(options_.yaw_search_rad / options_.yaw_search_step_rad));
+    const int n =
+        static_cast<int>(std::ceil(options_.yaw_search_rad / options_.yaw_search_step_rad));
     double best_score = -1.0;
     Pose2 best_pose = initial;
     for (int k = -n; k <= n; ++k) {
@@ -195,9 +196,9 @@ MatchResult ScanMatcher::Optimize(const grid::OccupancyGrid& map, const Prepared
       // Ties go to the smallest correction (k visited from -n; prefer |k| small).
       if (e.score > best_score + 1e-9 ||
           (std::abs(e.score - best_score) <= 1e-9 &&
-           std::abs(k) < std::abs(static_cast<int>(std::lround(
-                             NormalizeAngle(best_pose.yaw - initial.yaw) /
-                             options_.yaw_search_step_rad))))) {
+           std::abs(k) <
+               std::abs(static_cast<int>(std::lround(NormalizeAngle(best_pose.yaw - initial.yaw) /
+                                                     options_.yaw_search_step_rad))))) {
         best_score = e.score;
         best_pose = q;
       }
@@ -253,8 +254,8 @@ MatchResult ScanMatcher::Optimize(const grid::OccupancyGrid& map, const Prepared
     r.pose = refined;
     r.evaluation = refined_eval;
   }
-  r.success = scan.size() > 0 &&
-              r.evaluation.matched >= options_.min_matched_fraction * static_cast<double>(scan.size());
+  r.success = scan.size() > 0 && r.evaluation.matched >= options_.min_matched_fraction *
+                                                             static_cast<double>(scan.size());
   return r;
 }
 

@@ -39,15 +39,15 @@
 namespace sightline::rbpf {
 
 struct ScanMatcherOptions {
-  int kernel_cells = 1;           // search radius around each end point
+  int kernel_cells = 1;              // search radius around each end point
   double score_sigma_m = 0.02;       // sigma_s
   double likelihood_sigma_m = 0.03;  // sigma_l
-  double max_range_m = 20.0;      // beams longer than this are not matched
-  int beam_step = 1;              // use every beam_step-th beam
-  double linear_step_m = 0.05;    // initial hill-climbing steps (GMapping lstep/astep)
+  double max_range_m = 20.0;         // beams longer than this are not matched
+  int beam_step = 1;                 // use every beam_step-th beam
+  double linear_step_m = 0.05;       // initial hill-climbing steps (GMapping lstep/astep)
   double angular_step_rad = 0.05;
-  int refinements = 5;            // step halvings (GMapping "iterations")
-  int max_evaluations = 120;      // hill-climbing evaluations per optimization
+  int refinements = 5;        // step halvings (GMapping "iterations")
+  int max_evaluations = 120;  // hill-climbing evaluations per optimization
   // Heading sweep before hill climbing (see Optimize), and the beam subset
   // (every coarse_beam_step-th beam) the sweep and the hill climbing use;
   // the final ICP refinement and the likelihood use every beam.
@@ -95,8 +95,7 @@ class ScanMatcher {
 
  private:
   MatchEvaluation Evaluate(const grid::OccupancyGrid& map, const PreparedScan& scan,
-                           const Pose2& pose_map_robot, double score_sigma_m,
-                           size_t stride) const;
+                           const Pose2& pose_map_robot, double score_sigma_m, size_t stride) const;
   Pose2 Refine(const grid::OccupancyGrid& map, const PreparedScan& scan, const Pose2& initial,
                int* evaluations) const;
   ScanMatcherOptions options_;

@@ -19,7 +19,8 @@
 //   target:
 //     family: tag36h11
 //     tags:                      # pose of each tag on the robot (T_robot_tag):
-//       - {id: 0, size: 0.2, position: [0.15, 0, 0.6], facing_deg: 0}  # vertical, face looks along yaw
+//       - {id: 0, size: 0.2, position: [0.15, 0, 0.6], facing_deg: 0}  # vertical, face looks along
+//       yaw
 //       - {id: 1, size: 0.2, position: [0, 0.15, 0.6], rpy_deg: [r, p, y]}  # or a full rotation
 //   detection:
 //     pixel_noise: 0.5           # stddev of corner pixels

@@ -37,11 +37,16 @@ void RunLog::Add(const TruePose& m) {
 
 double RunLog::MessageTime(const MessageRef& ref) const {
   switch (ref.type) {
-    case MessageType::kOdometry: return odometry[ref.index].time_s;
-    case MessageType::kLaser: return scans[ref.index].time_s;
-    case MessageType::kDetection: return detections[ref.index].time_s;
-    case MessageType::kImage: return images[ref.index].time_s;
-    case MessageType::kTruePose: return true_poses[ref.index].time_s;
+    case MessageType::kOdometry:
+      return odometry[ref.index].time_s;
+    case MessageType::kLaser:
+      return scans[ref.index].time_s;
+    case MessageType::kDetection:
+      return detections[ref.index].time_s;
+    case MessageType::kImage:
+      return images[ref.index].time_s;
+    case MessageType::kTruePose:
+      return true_poses[ref.index].time_s;
   }
   return 0.0;
 }

@@ -39,7 +39,7 @@ struct RunLog {
   std::vector<DeclaredCamera> cameras;
   std::optional<TargetModel> target;
   std::map<std::string, Pose3> true_camera_poses;  // T_map_camera, simulated runs
-  std::vector<MessageRef> order;                    // messages in file order
+  std::vector<MessageRef> order;                   // messages in file order
 
   const DeclaredCamera* FindCamera(const std::string& id) const;
   const std::string* FindParam(const std::string& name) const;

@@ -17,7 +17,7 @@ namespace sightline {
 struct OdometryReading {
   double time_s = 0.0;
   Pose2 pose_odom_robot;
-  double tv_mps = 0.0;   // translational velocity
+  double tv_mps = 0.0;    // translational velocity
   double rv_radps = 0.0;  // rotational velocity
   double accel_mps2 = 0.0;
 };
@@ -32,8 +32,8 @@ struct LaserScan {
   double accuracy_m = 0.0;  // ROBOTLASER1's accuracy field, 0 if unknown
   std::vector<double> ranges_m;
   std::vector<double> remissions;  // empty when the source has none
-  Pose2 pose_odom_robot;  // the robot's odometry pose at scan time
-  Pose2 pose_odom_laser;  // the laser's pose in the odometry frame
+  Pose2 pose_odom_robot;           // the robot's odometry pose at scan time
+  Pose2 pose_odom_laser;           // the laser's pose in the odometry frame
 
   double fov_rad() const {
     return ranges_m.empty() ? 0.0 : angle_increment_rad * (ranges_m.size() - 1);

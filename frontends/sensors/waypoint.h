@@ -9,7 +9,7 @@ namespace sightline {
 
 struct Waypoint {
   Eigen::Vector2d position_m = Eigen::Vector2d::Zero();  // map frame
-  std::optional<double> yaw_rad;  // turn to this heading on arrival, if set
+  std::optional<double> yaw_rad;                         // turn to this heading on arrival, if set
 };
 
 }  // namespace sightline

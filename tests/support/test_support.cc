@@ -40,9 +40,8 @@ ScratchRoot& Root() {
 std::string ScratchDir() {
   static std::atomic<int> counter{0};
   const ::testing::TestInfo* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  std::string name = info != nullptr
-                         ? std::string(info->test_suite_name()) + "." + info->name()
-                         : std::string("global");
+  std::string name = info != nullptr ? std::string(info->test_suite_name()) + "." + info->name()
+                                     : std::string("global");
   for (char& c : name)
     if (c == '/') c = '_';
   const fs::path dir = Root().path / (name + "_" + std::to_string(counter++));
@@ -65,8 +64,7 @@ std::string WriteScratchFile(const std::string& name, const std::string& content
   return path;
 }
 
-::testing::AssertionResult Pose2Near(const Pose2& e, const Pose2& a, double tol_m,
-                                     double tol_rad) {
+::testing::AssertionResult Pose2Near(const Pose2& e, const Pose2& a, double tol_m, double tol_rad) {
   const double dxy = std::hypot(e.x - a.x, e.y - a.y);
   const double dyaw = std::abs(NormalizeAngle(e.yaw - a.yaw));
   if (dxy <= tol_m && dyaw <= tol_rad) return ::testing::AssertionSuccess();
@@ -74,14 +72,13 @@ std::string WriteScratchFile(const std::string& name, const std::string& content
                                        << " m, |dyaw| " << dyaw << " rad)";
 }
 
-::testing::AssertionResult Pose3Near(const Pose3& e, const Pose3& a, double tol_m,
-                                     double tol_rad) {
+::testing::AssertionResult Pose3Near(const Pose3& e, const Pose3& a, double tol_m, double tol_rad) {
   const double dt = (e.translation() - a.translation()).norm();
   const double dr = RotationAngleBetween(e.linear(), a.linear());
   if (dt <= tol_m && dr <= tol_rad) return ::testing::AssertionSuccess();
   return ::testing::AssertionFailure() << "expected t=" << e.translation().transpose()
-                                       << ", got t=" << a.translation().transpose()
-                                       << " (|dt| " << dt << " m, rotation " << dr << " rad)";
+                                       << ", got t=" << a.translation().transpose() << " (|dt| "
+                                       << dt << " m, rotation " << dr << " rad)";
 }
 
 ::testing::AssertionResult ThrowsInputError(const std::function<void()>& fn,

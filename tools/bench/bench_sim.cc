@@ -21,8 +21,8 @@ void BM_SimulateScan(benchmark::State& state) {
     sightline::LaserScan scan = sim.SimulateScan();
     benchmark::DoNotOptimize(scan.ranges_m.data());
   }
-  state.counters["beams_per_s"] = benchmark::Counter(
-      static_cast<double>(Hospital().laser.beams), benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["beams_per_s"] = benchmark::Counter(static_cast<double>(Hospital().laser.beams),
+                                                     benchmark::Counter::kIsIterationInvariantRate);
 }
 BENCHMARK(BM_SimulateScan)->Unit(benchmark::kMicrosecond);
 

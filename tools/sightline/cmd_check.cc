@@ -49,11 +49,13 @@ std::string DetectFormat(const std::string& path) {
     if (root.IsMap() && root["image"]) return "map";
     if (root.IsMap() && root["map"]) return "world";
     if (root.IsMap() && root["cameras"]) return "cameras";
-    throw InputError(path, 0, "YAML file is not a map_server map, world or cameras file "
-                              "(no 'image', 'map' or 'cameras' key); use --format");
+    throw InputError(path, 0,
+                     "YAML file is not a map_server map, world or cameras file "
+                     "(no 'image', 'map' or 'cameras' key); use --format");
   }
-  throw InputError(path, 0, "cannot tell the format from the extension '" + ext +
-                                "'; use --format carmen|g2o|tum|map|world|cameras|path");
+  throw InputError(path, 0,
+                   "cannot tell the format from the extension '" + ext +
+                       "'; use --format carmen|g2o|tum|map|world|cameras|path");
 }
 
 nlohmann::json CheckOne(const std::string& path, const std::string& format) {
@@ -130,10 +132,10 @@ int RunCheck(const CheckArgs& args) {
 
 void AddCheckCommand(CLI::App* app, CommandRunner* selected) {
   auto args = std::make_shared<CheckArgs>();
-  CLI::App* sub =
-      AddCommand(app, "check", "Validate data files (CARMEN/run logs, g2o, TUM, maps, worlds, "
-                               "cameras, paths) and print a JSON summary of each",
-                 selected, [args]() { return RunCheck(*args); });
+  CLI::App* sub = AddCommand(app, "check",
+                             "Validate data files (CARMEN/run logs, g2o, TUM, maps, worlds, "
+                             "cameras, paths) and print a JSON summary of each",
+                             selected, [args]() { return RunCheck(*args); });
   sub->add_option("files", args->files, "files to check")->required();
   sub->add_option("--format", args->format, "auto|carmen|g2o|tum|map|world|cameras|path")
       ->check(CLI::IsMember({"auto", "carmen", "g2o", "tum", "map", "world", "cameras", "path"}))

@@ -131,7 +131,9 @@ void AddSimulateCommand(CLI::App* app, CommandRunner* selected) {
       app, "simulate",
       "Drive the simulated robot along a waypoint path and write a run log with ground truth",
       selected, [args]() { return RunSimulate(*args); });
-  sub->add_option("--world", args->world, "world file (YAML)")->required()->check(CLI::ExistingFile);
+  sub->add_option("--world", args->world, "world file (YAML)")
+      ->required()
+      ->check(CLI::ExistingFile);
   sub->add_option("--path", args->path, "waypoint file: 'x y [yaw_deg]' per line")
       ->required()
       ->check(CLI::ExistingFile);

@@ -65,7 +65,8 @@ int RunSlam(const SlamArgs& args) {
   rbpf::RbpfMapper mapper(args.options, args.seed);
   std::vector<int> processed_scan;  // log scan index of each trajectory node
   io::TextWriter entropy_csv((out / "entropy.csv").string());
-  entropy_csv.WriteLine("time_s,scan,update,neff,resampled,map_entropy,trajectory_entropy,joint_entropy");
+  entropy_csv.WriteLine(
+      "time_s,scan,update,neff,resampled,map_entropy,trajectory_entropy,joint_entropy");
   ProgressBar progress("slam", static_cast<double>(log.scans.size()));
   const auto filter_start = std::chrono::steady_clock::now();
   for (size_t i = 0; i < log.scans.size(); ++i) {
@@ -74,13 +75,14 @@ int RunSlam(const SlamArgs& args) {
       processed_scan.push_back(static_cast<int>(i));
       const double hm = mapper.MapEntropy(), ht = mapper.TrajectoryEntropy();
       entropy_csv.WriteLine(io::FormatDouble(log.scans[i].time_s) + "," + std::to_string(i) + "," +
-                            std::to_string(mapper.num_updates()) + "," + io::FormatFixed(r.neff, 3) +
-                            "," + (r.resampled ? "1" : "0") + "," + io::FormatFixed(hm, 4) + "," +
-                            io::FormatFixed(ht, 4) + "," + io::FormatFixed(hm + ht, 4));
+                            std::to_string(mapper.num_updates()) + "," +
+                            io::FormatFixed(r.neff, 3) + "," + (r.resampled ? "1" : "0") + "," +
+                            io::FormatFixed(hm, 4) + "," + io::FormatFixed(ht, 4) + "," +
+                            io::FormatFixed(hm + ht, 4));
     }
-    progress.Update(static_cast<double>(i + 1),
-                    std::to_string(mapper.num_updates()) + " updates, Neff " +
-                        io::FormatFixed(mapper.Neff(), 1));
+    progress.Update(static_cast<double>(i + 1), std::to_string(mapper.num_updates()) +
+                                                    " updates, Neff " +
+                                                    io::FormatFixed(mapper.Neff(), 1));
   }
   progress.Finish();
   const double filter_s =
@@ -114,27 +116,26 @@ int RunSlam(const SlamArgs& args) {
 
   const double wall_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
-  nlohmann::json summary{
-      {"log", args.log},
-      {"scans", log.scans.size()},
-      {"processed_scans", processed_scan.size()},
-      {"particles", args.options.num_particles},
-      {"seed", args.seed},
-      {"threads", args.options.threads},
-      {"resamplings", mapper.num_resamplings()},
-      {"filter_time_s", filter_s},
-      {"wall_time_s", wall_s},
-      {"scans_per_second", static_cast<double>(log.scans.size()) / filter_s},
-      {"peak_memory_mib", PeakMemoryMiB()},
-      {"best_particle", best},
-      {"final_neff", mapper.Neff()},
-      {"map_entropy", mapper.MapEntropy()},
-      {"trajectory_entropy", mapper.TrajectoryEntropy()},
-      {"files",
-       {{"map", (out / "map.yaml").string()},
-        {"trajectory", (out / "trajectory.tum").string()},
-        {"corrected_log", (out / "corrected.clf").string()},
-        {"entropy", (out / "entropy.csv").string()}}}};
+  nlohmann::json summary{{"log", args.log},
+                         {"scans", log.scans.size()},
+                         {"processed_scans", processed_scan.size()},
+                         {"particles", args.options.num_particles},
+                         {"seed", args.seed},
+                         {"threads", args.options.threads},
+                         {"resamplings", mapper.num_resamplings()},
+                         {"filter_time_s", filter_s},
+                         {"wall_time_s", wall_s},
+                         {"scans_per_second", static_cast<double>(log.scans.size()) / filter_s},
+                         {"peak_memory_mib", PeakMemoryMiB()},
+                         {"best_particle", best},
+                         {"final_neff", mapper.Neff()},
+                         {"map_entropy", mapper.MapEntropy()},
+                         {"trajectory_entropy", mapper.TrajectoryEntropy()},
+                         {"files",
+                          {{"map", (out / "map.yaml").string()},
+                           {"trajectory", (out / "trajectory.tum").string()},
+                           {"corrected_log", (out / "corrected.clf").string()},
+                           {"entropy", (out / "entropy.csv").string()}}}};
   io::TextWriter json((out / "summary.json").string());
   json.Write(summary.dump(2) + "\n");
   json.Commit();
@@ -157,7 +158,8 @@ void AddSlamCommand(CLI::App* app, CommandRunner* selected) {
   sub->add_option("--out", args->out, "output directory")->required();
   sub->add_option("--particles", o.num_particles, "number of particles")->capture_default_str();
   sub->add_option("--seed", args->seed, "random seed")->capture_default_str();
-  sub->add_option("--threads", o.threads, "worker threads, 0 = all cores (results do not depend on it)")
+  sub->add_option("--threads", o.threads,
+                  "worker threads, 0 = all cores (results do not depend on it)")
       ->capture_default_str();
   sub->add_option("--resolution", o.grid.resolution_m, "grid cell size, m")->capture_default_str();
   sub->add_option("--linear-update", o.linear_update_m, "update after this much travel, m")

@@ -33,8 +33,9 @@ int RunGenerate(GenerateArgs args) {
   nlohmann::json j{{"world", world_yaml},
                    {"map", map_yaml},
                    {"cameras", check.cameras.size()},
-                   {"size_m", {check.map.width() * check.map.resolution_m(),
-                               check.map.height() * check.map.resolution_m()}}};
+                   {"size_m",
+                    {check.map.width() * check.map.resolution_m(),
+                     check.map.height() * check.map.resolution_m()}}};
   std::cout << j.dump(2) << std::endl;
   return kExitOk;
 }
@@ -56,11 +57,11 @@ int RunInfo(const std::string& path) {
       {"map_cells", {w.map.width(), w.map.height()}},
       {"resolution_m", w.map.resolution_m()},
       {"free_area_m2", static_cast<double>(w.map.CountFree()) * w.map.geometry().CellArea()},
-      {"start", {w.start_pose_map_robot.x, w.start_pose_map_robot.y,
-                 w.start_pose_map_robot.yaw}},
-      {"laser", {{"beams", w.laser.beams},
-                 {"fov_deg", w.laser.fov_rad * 180.0 / M_PI},
-                 {"max_range_m", w.laser.max_range_m}}},
+      {"start", {w.start_pose_map_robot.x, w.start_pose_map_robot.y, w.start_pose_map_robot.yaw}},
+      {"laser",
+       {{"beams", w.laser.beams},
+        {"fov_deg", w.laser.fov_rad * 180.0 / M_PI},
+        {"max_range_m", w.laser.max_range_m}}},
       {"target_tags", w.target.tags.size()},
       {"cameras", cams}};
   std::cout << j.dump(2) << std::endl;
@@ -74,14 +75,13 @@ void AddWorldCommand(CLI::App* app, CommandRunner* selected) {
   world->require_subcommand(1);
 
   auto gen = std::make_shared<GenerateArgs>();
-  CLI::App* g = AddCommand(world, "generate",
-                           "Write a synthetic corridor (no loop) or single-loop world", selected,
-                           [gen]() { return RunGenerate(*gen); });
+  CLI::App* g =
+      AddCommand(world, "generate", "Write a synthetic corridor (no loop) or single-loop world",
+                 selected, [gen]() { return RunGenerate(*gen); });
   g->add_option("--kind", gen->kind, "corridor or loop")
       ->check(CLI::IsMember({"corridor", "loop"}))
       ->capture_default_str();
-  g->add_option("--out", gen->out, "output directory (map.pgm, map.yaml, world.yaml)")
-      ->required();
+  g->add_option("--out", gen->out, "output directory (map.pgm, map.yaml, world.yaml)")->required();
   g->add_option("--resolution", gen->options.resolution_m, "m per cell")->capture_default_str();
   g->add_option("--length", gen->options.length_m, "corridor length / loop width, m")
       ->capture_default_str();
@@ -91,8 +91,8 @@ void AddWorldCommand(CLI::App* app, CommandRunner* selected) {
       ->capture_default_str();
 
   auto info_path = std::make_shared<std::string>();
-  CLI::App* i = AddCommand(world, "info", "Load a world file and print a JSON summary",
-                           selected, [info_path]() { return RunInfo(*info_path); });
+  CLI::App* i = AddCommand(world, "info", "Load a world file and print a JSON summary", selected,
+                           [info_path]() { return RunInfo(*info_path); });
   i->add_option("world", *info_path, "world file")->required()->check(CLI::ExistingFile);
 }
 

@@ -51,10 +51,10 @@ TEST(Pose3, LookAtFollowsOpenCvConvention) {
   const Pose3 t_map_camera = LookAt({0, 0, 2.5}, {4, 0, 1.0});
   const Eigen::Matrix3d r = t_map_camera.linear();
   EXPECT_NEAR(r.determinant(), 1.0, 1e-12);
-  EXPECT_GT(r.col(2).x(), 0.9);              // z forward
-  EXPECT_LT(r.col(2).z(), 0.0);              // looking down
-  EXPECT_NEAR(r.col(0).y(), -1.0, 1e-12);    // x right = world -y
-  EXPECT_LT(r.col(1).z(), 0.0);              // y down
+  EXPECT_GT(r.col(2).x(), 0.9);            // z forward
+  EXPECT_LT(r.col(2).z(), 0.0);            // looking down
+  EXPECT_NEAR(r.col(0).y(), -1.0, 1e-12);  // x right = world -y
+  EXPECT_LT(r.col(1).z(), 0.0);            // y down
   // The target projects onto the optical axis.
   const Eigen::Vector3d p = t_map_camera.inverse() * Eigen::Vector3d(4, 0, 1.0);
   EXPECT_NEAR(p.x(), 0.0, 1e-12);

@@ -84,9 +84,12 @@ TEST(WorldFileTest, HospitalMatchesItsDocumentedMap) {
   // The derived YAML keeps the image's three classes (data/maps/SOURCES.md).
   size_t free = 0, unknown = 0, occupied = 0;
   for (const int8_t v : world.map.cells()) {
-    if (v < 0) ++unknown;
-    else if (v > 65) ++occupied;
-    else if (v < 20) ++free;
+    if (v < 0)
+      ++unknown;
+    else if (v > 65)
+      ++occupied;
+    else if (v < 20)
+      ++free;
   }
   EXPECT_EQ(free, 472084u);
   EXPECT_EQ(unknown, 119064u);

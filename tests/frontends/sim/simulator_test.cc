@@ -396,9 +396,9 @@ TEST(SimulatorTest, TagsTooSmallInTheImageAreNotDetected) {
     World w = world;
     w.min_tag_size_px = min_tag_px;
     Simulator sim(w, {}, 3);
-    sim.DrivePath({{Eigen::Vector2d(world.start_pose_map_robot.x + 30.0,
-                                    world.start_pose_map_robot.y),
-                    std::nullopt}});
+    sim.DrivePath(
+        {{Eigen::Vector2d(world.start_pose_map_robot.x + 30.0, world.start_pose_map_robot.y),
+          std::nullopt}});
     return sim.log().detections;
   };
   const auto all = run(0.0);
