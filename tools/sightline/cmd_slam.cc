@@ -169,6 +169,20 @@ void AddSlamCommand(CLI::App* app, CommandRunner* selected) {
   sub->add_option("--resample-threshold", o.resample_threshold,
                   "resample when Neff < this fraction of the particles")
       ->capture_default_str();
+  sub->add_option("--proposal-range", o.proposal_linear_range_m,
+                  "improved proposal: +- range of the sampled poses around the match, m")
+      ->capture_default_str();
+  sub->add_option("--proposal-angular-range", o.proposal_angular_range_rad,
+                  "improved proposal: +- heading range, rad")
+      ->capture_default_str();
+  sub->add_option("--observation-gain", o.observation_gain,
+                  "weights use log-likelihood / (gain * particles) (GMapping's ogain)")
+      ->capture_default_str();
+  sub->add_option("--score-sigma", o.matcher.score_sigma_m, "scan-match score sigma, m")
+      ->capture_default_str();
+  sub->add_option("--likelihood-sigma", o.matcher.likelihood_sigma_m,
+                  "scan likelihood sigma, m")
+      ->capture_default_str();
   sub->add_option("--max-range", o.grid.max_integration_range_m,
                   "integrate beams up to this range, m")
       ->capture_default_str();
