@@ -1,6 +1,7 @@
 #include "estimation/grid/occupancy_grid.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cassert>
 #include <limits>
 #include <mutex>
@@ -387,6 +388,11 @@ OccupancyGrid::Tile* OccupancyGrid::MutableTile(int tx, int ty) {
     slot = NewTile(nullptr);
   } else if (slot.use_count() > 1) {
     slot = NewTile(slot.get());  // copy-on-write
+  } else {
+    // Sole owner now, possibly because another grid on another thread just
+    // dropped its reference (shared_ptr's decrement releases): use_count()
+    // is a relaxed load, so acquire before writing the tile in place.
+    std::atomic_thread_fence(std::memory_order_acquire);
   }
   return slot.get();
 }

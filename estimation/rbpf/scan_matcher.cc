@@ -17,6 +17,10 @@ bool ScanMatcherOptions::IsValid(std::string* why) const {
   if (beam_step < 1) return fail("beam_step must be >= 1");
   if (!(linear_step_m > 0) || !(angular_step_rad > 0)) return fail("steps must be > 0");
   if (refinements < 0 || max_evaluations < 1) return fail("refinements/max_evaluations");
+  if (!(yaw_search_rad >= 0) || (yaw_search_rad > 0 && !(yaw_search_step_rad > 0))) {
+    return fail("yaw_search_rad must be >= 0 and yaw_search_step_rad > 0");
+  }
+  if (coarse_beam_step < 1) return fail("coarse_beam_step must be >= 1");
   if (!(min_matched_fraction >= 0 && min_matched_fraction <= 1)) {
     return fail("min_matched_fraction must be in [0, 1]");
   }

@@ -8,9 +8,9 @@
 // transform, a multi-resolution pyramid as in Olson 2009 or Cartographer)
 // would have to be rebuilt 30x per update. Instead, as GMapping does, each
 // beam end point looks for the nearest occupied cell within a small kernel
-// (+-1 cell) whose cell one step back along the beam is free (so a wall seen
-// from its other side does not match), and distances are measured to that
-// cell's mean hit position (sub-cell accurate). The score
+// (+-1 cell) whose cell one step back along the beam is not occupied (free
+// or unknown, so a wall seen from its other side does not match), and distances are measured to
+// that cell's mean hit position (sub-cell accurate). The score
 //   s(x) = sum_beams exp(-d^2 / (2 sigma_s^2))
 // is maximized by hill climbing from the odometry prediction with
 // step-halving (GMapping's ScanMatcher::optimize), and the per-beam
@@ -47,7 +47,7 @@ struct ScanMatcherOptions {
   double linear_step_m = 0.05;       // initial hill-climbing steps (GMapping lstep/astep)
   double angular_step_rad = 0.05;
   int refinements = 5;        // step halvings (GMapping "iterations")
-  int max_evaluations = 120;  // hill-climbing evaluations per optimization
+  int max_evaluations = 120;  // evaluations per optimization, heading sweep included
   // Heading sweep before hill climbing (see Optimize), and the beam subset
   // (every coarse_beam_step-th beam) the sweep and the hill climbing use;
   // the final ICP refinement and the likelihood use every beam.

@@ -122,7 +122,10 @@ bool IsBlankOrComment(std::string_view line) {
 }
 
 bool ParseDouble(std::string_view token, double* out) {
-  if (!token.empty() && token.front() == '+') token.remove_prefix(1);
+  if (!token.empty() && token.front() == '+') {
+    token.remove_prefix(1);
+    if (!token.empty() && (token.front() == '-' || token.front() == '+')) return false;  // "+-5"
+  }
   if (token.empty()) return false;
   const char* end = token.data() + token.size();
   auto [ptr, ec] = std::from_chars(token.data(), end, *out);
@@ -135,7 +138,10 @@ bool ParseDouble(std::string_view token, double* out) {
 }
 
 bool ParseInt(std::string_view token, long long* out) {
-  if (!token.empty() && token.front() == '+') token.remove_prefix(1);
+  if (!token.empty() && token.front() == '+') {
+    token.remove_prefix(1);
+    if (!token.empty() && (token.front() == '-' || token.front() == '+')) return false;
+  }
   if (token.empty()) return false;
   const char* end = token.data() + token.size();
   auto [ptr, ec] = std::from_chars(token.data(), end, *out);

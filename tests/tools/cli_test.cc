@@ -144,6 +144,49 @@ TEST(Cli, GenerateWorldThenSimulateWritesLogAndTruth) {
   EXPECT_EQ(log.true_camera_poses.size(), world["cameras"].size());
 }
 
+TEST(Cli, SlamWritesMapTrajectoryForEveryScanCorrectedLogAndEntropy) {
+  const std::string dir = testing::ScratchDir();
+  ASSERT_EQ(RunCli({"world", "generate", "--kind", "loop", "--out", dir + "/loop"}).code, 0);
+  const auto world = nlohmann::json::parse(RunCli({"world", "info", dir + "/loop/world.yaml"}).out);
+  const double x0 = world["start"][0], y0 = world["start"][1], yaw0 = world["start"][2];
+  std::ofstream(dir + "/path.txt")
+      << x0 + 6.0 * std::cos(yaw0) << " " << y0 + 6.0 * std::sin(yaw0) << "\n";
+  ASSERT_EQ(RunCli({"simulate", "--world", dir + "/loop/world.yaml", "--path", dir + "/path.txt",
+                    "--no-cameras", "--laser-format", "flaser", "--out", dir + "/run.log"})
+                .code,
+            0);
+  const Result r = RunCli({"slam", "--log", dir + "/run.log", "--particles", "4", "--threads", "1",
+                           "--out", dir + "/slam"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto summary = nlohmann::json::parse(r.out);
+  const RunLog log = io::ReadCarmenLog(dir + "/run.log");
+  EXPECT_EQ(summary["scans"].get<size_t>(), log.scans.size());
+  EXPECT_GT(summary["processed_scans"].get<int>(), 5);
+  EXPECT_EQ(summary["corrected_log_format"], "FLASER");
+  // A pose for every scan, in the TUM trajectory and in the corrected log.
+  std::ifstream tum(dir + "/slam/trajectory.tum");
+  size_t poses = 0;
+  for (std::string line; std::getline(tum, line);) poses += !line.empty() && line[0] != '#';
+  EXPECT_EQ(poses, log.scans.size());
+  EXPECT_EQ(io::ReadCarmenLog(dir + "/slam/corrected.clf").scans.size(), log.scans.size());
+  // One entropy row per update, the map entropy falling as the corridor is seen.
+  std::ifstream csv(dir + "/slam/entropy.csv");
+  std::vector<double> map_entropy;
+  std::string line;
+  std::getline(csv, line);
+  EXPECT_EQ(line, "time_s,scan,update,neff,resampled,map_entropy,trajectory_entropy,joint_entropy");
+  while (std::getline(csv, line)) {
+    std::vector<std::string> f;
+    std::stringstream ss(line);
+    for (std::string x; std::getline(ss, x, ',');) f.push_back(x);
+    ASSERT_EQ(f.size(), 8u) << line;
+    map_entropy.push_back(std::stod(f[5]));
+  }
+  EXPECT_EQ(static_cast<int>(map_entropy.size()), summary["processed_scans"].get<int>());
+  EXPECT_LT(map_entropy.back(), map_entropy.front());
+  EXPECT_TRUE(std::filesystem::exists(dir + "/slam/map.pgm"));
+}
+
 TEST(Cli, SimulateIntoAWallKeepsTheRunSoFar) {
   const std::string dir = testing::ScratchDir();
   ASSERT_EQ(RunCli({"world", "generate", "--kind", "corridor", "--out", dir + "/c"}).code, 0);

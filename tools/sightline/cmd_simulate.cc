@@ -13,7 +13,6 @@
 #include "frontends/io/world_file.h"
 #include "frontends/sim/simulator.h"
 #include "tools/sightline/command.h"
-#include "tools/sightline/progress.h"
 
 namespace sightline::cli {
 
@@ -49,32 +48,28 @@ int RunSimulate(const SimulateArgs& args) {
   if (!options.IsValid(&why)) throw InputError("--speed: " + why);
   sim::Simulator simulator(world, options, args.seed);
 
-  // Drive waypoint by waypoint so the progress bar moves and a bad waypoint
-  // still leaves everything driven before it in the written log.
-  ProgressBar progress("simulate", static_cast<double>(waypoints.size()));
+  // The simulator names the failing waypoint ("waypoint k of n"); what was
+  // driven before it stays in the log and is written below.
   std::string failure;
-  for (size_t i = 0; i < waypoints.size(); ++i) {
-    try {
-      simulator.DrivePath({waypoints[i]});
-    } catch (const InputError& e) {
-      failure = args.path + ": waypoint " + std::to_string(i + 1) + " (" +
-                std::to_string(waypoints[i].position_m.x()) + ", " +
-                std::to_string(waypoints[i].position_m.y()) + "): " + e.what();
-      break;
-    }
-    progress.Update(static_cast<double>(i + 1),
-                    std::to_string(simulator.log().detections.size()) + " detections");
+  try {
+    simulator.DrivePath(waypoints);
+  } catch (const InputError& e) {
+    failure = args.path + ": " + e.what();
   }
-  progress.Finish();
 
   const RunLog& log = simulator.log();
   const std::filesystem::path out_dir = std::filesystem::path(args.out).parent_path();
   if (!out_dir.empty()) io::EnsureDirectory(out_dir.string());
   io::CarmenWriteOptions write_options;
-  write_options.laser_format = args.laser_format == "flaser"
-                                   ? io::CarmenWriteOptions::LaserFormat::kFlaser
-                                   : io::CarmenWriteOptions::LaserFormat::kRobotLaser1;
-  io::WriteCarmenLog(log, args.out, write_options);
+  if (args.laser_format == "flaser") {
+    // FLASER has no accuracy field: the scans go out without it.
+    write_options.laser_format = io::CarmenWriteOptions::LaserFormat::kFlaser;
+    RunLog flaser_log = log;
+    for (LaserScan& s : flaser_log.scans) s.accuracy_m = 0.0;
+    io::WriteCarmenLog(flaser_log, args.out, write_options);
+  } else {
+    io::WriteCarmenLog(log, args.out, write_options);
+  }
 
   const std::string stem = Stem(args.out);
   std::vector<io::StampedPose2> truth, odom;
@@ -142,7 +137,8 @@ void AddSimulateCommand(CLI::App* app, CommandRunner* selected) {
                   "run log to write (CARMEN text, .gz to compress); ground truth goes next to "
                   "it as STEM.truth.tum, STEM.odom.tum and STEM.cameras_true.yaml")
       ->required();
-  sub->add_option("--laser-format", args->laser_format, "robotlaser1 or flaser")
+  sub->add_option("--laser-format", args->laser_format,
+                  "robotlaser1 or flaser (FLASER drops the accuracy field)")
       ->check(CLI::IsMember({"robotlaser1", "flaser"}))
       ->capture_default_str();
   sub->add_option("--speed", args->speed_mps, "maximum speed, m/s")->capture_default_str();

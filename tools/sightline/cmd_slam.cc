@@ -70,7 +70,12 @@ int RunSlam(const SlamArgs& args) {
   ProgressBar progress("slam", static_cast<double>(log.scans.size()));
   const auto filter_start = std::chrono::steady_clock::now();
   for (size_t i = 0; i < log.scans.size(); ++i) {
-    const rbpf::UpdateReport r = mapper.AddScan(log.scans[i]);
+    rbpf::UpdateReport r;
+    try {
+      r = mapper.AddScan(log.scans[i]);
+    } catch (const InputError& e) {
+      throw InputError(args.log, 0, "laser scan " + std::to_string(i + 1) + ": " + e.problem());
+    }
     if (r.updated) {
       processed_scan.push_back(static_cast<int>(i));
       const double hm = mapper.MapEntropy(), ht = mapper.TrajectoryEntropy();
@@ -108,11 +113,26 @@ int RunSlam(const SlamArgs& args) {
     const Pose2 robot_laser = s.pose_robot_laser();
     s.pose_odom_robot = corrected[i];
     s.pose_odom_laser = corrected[i] * robot_laser;
+    // The corrected log is for relation-based evaluation: FLASER cannot
+    // carry accuracy or remissions, and the evaluation does not need them.
+    s.accuracy_m = 0.0;
+    s.remissions.clear();
     corrected_log.Add(s);
   }
+  // FLASER lines, as Kümmerle et al.'s metricEvaluator reads them; a log whose
+  // scans FLASER cannot describe (non-default FOV without the PARAM, or
+  // remissions) is written as ROBOTLASER1 instead.
   io::CarmenWriteOptions write_options;
-  write_options.laser_format = io::CarmenWriteOptions::LaserFormat::kRobotLaser1;
-  io::WriteCarmenLog(corrected_log, (out / "corrected.clf").string(), write_options);
+  write_options.laser_format = io::CarmenWriteOptions::LaserFormat::kFlaser;
+  std::string corrected_format = "FLASER", corrected_note;
+  try {
+    io::WriteCarmenLog(corrected_log, (out / "corrected.clf").string(), write_options);
+  } catch (const InputError& e) {
+    write_options.laser_format = io::CarmenWriteOptions::LaserFormat::kRobotLaser1;
+    corrected_format = "ROBOTLASER1";
+    corrected_note = std::string("not FLASER: ") + e.what();
+    io::WriteCarmenLog(corrected_log, (out / "corrected.clf").string(), write_options);
+  }
 
   const double wall_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
@@ -128,6 +148,8 @@ int RunSlam(const SlamArgs& args) {
                          {"scans_per_second", static_cast<double>(log.scans.size()) / filter_s},
                          {"peak_memory_mib", PeakMemoryMiB()},
                          {"best_particle", best},
+                         {"corrected_log_format", corrected_format},
+                         {"corrected_log_note", corrected_note},
                          {"final_neff", mapper.Neff()},
                          {"map_entropy", mapper.MapEntropy()},
                          {"trajectory_entropy", mapper.TrajectoryEntropy()},
@@ -180,8 +202,7 @@ void AddSlamCommand(CLI::App* app, CommandRunner* selected) {
       ->capture_default_str();
   sub->add_option("--score-sigma", o.matcher.score_sigma_m, "scan-match score sigma, m")
       ->capture_default_str();
-  sub->add_option("--likelihood-sigma", o.matcher.likelihood_sigma_m,
-                  "scan likelihood sigma, m")
+  sub->add_option("--likelihood-sigma", o.matcher.likelihood_sigma_m, "scan likelihood sigma, m")
       ->capture_default_str();
   sub->add_option("--max-range", o.grid.max_integration_range_m,
                   "integrate beams up to this range, m")

@@ -169,6 +169,12 @@ TEST(ParseDoubleTest, AcceptsWholeNumbersOnly) {
   EXPECT_FALSE(ParseDouble("1,5", &v));
   EXPECT_FALSE(ParseDouble("abc", &v));
   EXPECT_FALSE(ParseDouble("0x10", &v));
+  EXPECT_FALSE(ParseDouble("+-5", &v));
+  EXPECT_FALSE(ParseDouble("++5", &v));
+  long long n = 0;
+  EXPECT_FALSE(ParseInt("+-5", &n));
+  EXPECT_TRUE(ParseInt("+5", &n));
+  EXPECT_EQ(n, 5);
 }
 
 TEST(ParseDoubleTest, AcceptsNanAndInfForTheCallerToCheck) {
