@@ -69,15 +69,6 @@ bool IsMessageTypeName(std::string_view s) {
 
 std::string Quote(std::string_view s) { return "'" + std::string(s) + "'"; }
 
-// The angle as written when it already lies in [-pi, pi): Pose2's constructor
-// would re-normalise it and could change the last bit, which would break the
-// exact round trip of logged values.
-Pose2 LogPose(double x_m, double y_m, double theta_rad) {
-  Pose2 p(x_m, y_m, theta_rad);
-  if (theta_rad >= -M_PI && theta_rad < M_PI) p.yaw = theta_rad;
-  return p;
-}
-
 // Checks the value of a PARAM this reader interprets. Returns an empty string
 // when it is valid (and sets *out), otherwise the problem.
 std::string CheckInterpretedParam(const std::string& name, const std::string& value, double* out) {
@@ -188,7 +179,7 @@ Pose2 ReadPose2(FieldCursor& c, const std::string& what) {
   const double x = c.Finite(what + " x");
   const double y = c.Finite(what + " y");
   const double theta = c.Finite(what + " theta");
-  return LogPose(x, y, theta);
+  return Pose2(x, y, theta);  // in-range angles stay bit-exact (NormalizeAngle)
 }
 
 double ReadRange(FieldCursor& c, const std::vector<std::string_view>& fields, size_t i) {

@@ -41,17 +41,6 @@ int ReadId(FieldCursor* c, const std::string& name) {
   return static_cast<int>(c->IntegerIn(name, INT_MIN, INT_MAX));
 }
 
-// The yaw as written when it is already in [-pi, pi): NormalizeAngle's
-// fmod round trip may change the last bit, which would break the exact
-// write/read round trip.
-Pose2 MakePose2(double x_m, double y_m, double yaw_rad) {
-  Pose2 p;
-  p.x = x_m;
-  p.y = y_m;
-  p.yaw = (yaw_rad >= -M_PI && yaw_rad < M_PI) ? yaw_rad : NormalizeAngle(yaw_rad);
-  return p;
-}
-
 // Reads an upper triangle row by row (g2o's order) into a symmetric matrix
 // and checks it is positive definite.
 template <int N>
@@ -172,7 +161,7 @@ class G2oParser {
     const double theta = c.Finite("theta");
     c.ExpectEnd();
     AddVertexId(id, kVertexSe2);
-    graph_.vertices2[id] = MakePose2(x, y, theta);
+    graph_.vertices2[id] = Pose2(x, y, theta);
   }
 
   void ParseEdge2(const std::vector<std::string_view>& fields) {
@@ -181,7 +170,7 @@ class G2oParser {
           const double dx = c->Finite("dx");
           const double dy = c->Finite("dy");
           const double dtheta = c->Finite("dtheta");
-          return MakePose2(dx, dy, dtheta);
+          return Pose2(dx, dy, dtheta);
         }));
   }
 
