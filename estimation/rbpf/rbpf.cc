@@ -164,9 +164,10 @@ UpdateReport RbpfMapper::AddScan(const LaserScan& scan) {
   for (char m : matched) report.matched_particles += m;
 
   // 2. Selective resampling.
-  report.neff = Neff();
+  const std::vector<double> weights = NormalizedWeights();
+  report.neff = NeffOf(weights);
   if (report.neff < options_.resample_threshold * n) {
-    Resample();
+    Resample(weights);
     report.resampled = true;
   }
   // 3. Map update.
@@ -191,11 +192,13 @@ std::vector<double> RbpfMapper::NormalizedWeights() const {
   return w;
 }
 
-double RbpfMapper::Neff() const {
+double RbpfMapper::NeffOf(const std::vector<double>& w) {
   double s = 0.0;
-  for (double w : NormalizedWeights()) s += w * w;
+  for (double x : w) s += x * x;
   return s > 0.0 ? 1.0 / s : 0.0;
 }
+
+double RbpfMapper::Neff() const { return NeffOf(NormalizedWeights()); }
 
 int RbpfMapper::BestParticleIndex() const {
   int best = 0;
@@ -206,9 +209,8 @@ int RbpfMapper::BestParticleIndex() const {
   return best;
 }
 
-void RbpfMapper::Resample() {
+void RbpfMapper::Resample(const std::vector<double>& w) {
   // Low-variance (systematic) resampling, Thrun et al. 2005, Table 4.4.
-  const std::vector<double> w = NormalizedWeights();
   const size_t n = particles_.size();
   std::vector<Particle> next;
   next.reserve(n);

@@ -133,7 +133,9 @@ class RbpfMapper : public Belief {
 
  private:
   void Initialize(const LaserScan& scan);
-  void Resample();
+  // 'w' are the normalized weights (NormalizedWeights()).
+  void Resample(const std::vector<double>& w);
+  static double NeffOf(const std::vector<double>& w);
   void IntegrateScanIntoMaps(const LaserScan& scan, double time_s);
 
   RbpfOptions options_;
