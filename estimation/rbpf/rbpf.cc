@@ -110,10 +110,35 @@ UpdateReport RbpfMapper::AddScan(const LaserScan& scan) {
     Particle& p = particles_[i];
     Rng rng = rng_.Fork(Stream(num_updates_, i));
     const Pose2 predicted = OdometryMotionModel::Predict(p.pose, odom_from, odom_to);
-    const MatchResult match = matcher_.Optimize(p.map, prepared, predicted);
+    const bool laplace = options_.proposal == RbpfOptions::Proposal::kLaplace;
+    const Eigen::Matrix3d motion_information =
+        motion_.PredictionCovariance(p.pose, odom_from, odom_to).inverse();
+    const MatchResult match =
+        matcher_.Optimize(p.map, prepared, predicted, !laplace, &motion_information);
     double delta_log_weight;
     Pose2 new_pose;
-    if (match.success) {
+    if (match.success && laplace) {
+      const Eigen::Matrix3d& prior_info = motion_information;
+      const MapEstimate est =
+          matcher_.MapRefine(p.map, prepared, match.pose, predicted, prior_info,
+                             options_.proposal_information_scale);
+      const Eigen::LLT<Eigen::Matrix3d> info_llt(est.information);
+      const double ll = matcher_.Evaluate(p.map, prepared, est.pose).log_likelihood;
+      if (info_llt.info() == Eigen::Success) {
+        // Sigma = L^-T L^-1 for information = L L^T: sample = x* + L^-T n.
+        const Eigen::Vector3d n3(rng.Gaussian(), rng.Gaussian(), rng.Gaussian());
+        const Eigen::Vector3d d = info_llt.matrixU().solve(n3);
+        new_pose = Pose2(est.pose.x + d.x(), est.pose.y + d.y(), est.pose.yaw + d.z());
+        const double log_det_info =
+            2.0 * info_llt.matrixL().toDenseMatrix().diagonal().array().log().sum();
+        delta_log_weight = ll + motion_.LogLikelihood(p.pose, est.pose, odom_from, odom_to) +
+                           0.5 * (3.0 * std::log(2.0 * M_PI) - log_det_info);
+      } else {
+        new_pose = est.pose;
+        delta_log_weight = ll;
+      }
+      matched[i] = 1;
+    } else if (match.success) {
       // Improved proposal around the optimum (Grisetti 2007, Eq. 9-12).
       const int k = options_.proposal_steps;
       const double dl = options_.proposal_linear_range_m / k;

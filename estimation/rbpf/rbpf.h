@@ -63,6 +63,19 @@ struct RbpfOptions {
   double proposal_linear_range_m = 0.02;
   double proposal_angular_range_rad = 0.01;
   int proposal_steps = 1;
+  // kLaplace: the proposal is the Laplace approximation of
+  // p(z | m, x) p(x | x', u) at its maximum (found by ScanMatcher::MapRefine
+  // with the motion prediction as prior), N(x*, (H_scan + Sigma_u^-1)^-1), and
+  // the weight grows by the normalizer of that Gaussian,
+  //   log eta = log p(z | m, x*) + log N(x*; x_pred, Sigma_u) + 0.5 log |2 pi Sigma|
+  // (the same integral Grisetti 2007 Eq. 16-18 approximates with K samples).
+  // It keeps the motion model's spread along directions the scan cannot see
+  // (a corridor), where K samples within +-2 cm cannot. kSampled: Grisetti's
+  // K-sample fit on the grid above.
+  enum class Proposal { kLaplace, kSampled };
+  Proposal proposal = Proposal::kSampled;
+  // Scan information per residual: information_scale / likelihood_sigma^2.
+  double proposal_information_scale = 0.1;
   double observation_gain = 3.0;  // GMapping's ogain
   double place_cell_m = 1.0;      // trajectory entropy: size of a "place"
   int threads = 0;                // <= 0: all cores
@@ -115,6 +128,8 @@ class RbpfMapper : public Belief {
   bool initialized() const { return !particles_.empty(); }
   // The odometry pose of the last update.
   const Pose2& last_update_odometry() const { return last_odometry_; }
+  // Time of the scan of the last update.
+  double last_update_time_s() const { return scan_geometry_.time_s; }
 
   // Trajectory of a particle, oldest first.
   std::vector<TrajectoryNode> Trajectory(int particle) const;

@@ -1,5 +1,7 @@
 #include "estimation/rbpf/scan_matcher.h"
 
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -21,6 +23,16 @@ bool ScanMatcherOptions::IsValid(std::string* why) const {
     return fail("yaw_search_rad must be >= 0 and yaw_search_step_rad > 0");
   }
   if (coarse_beam_step < 1) return fail("coarse_beam_step must be >= 1");
+  if (!(wide_search_m >= 0) || (wide_search_m > 0 && (!(wide_search_step_m > 0) ||
+                                                      !(wide_search_rad >= 0) ||
+                                                      !(yaw_search_step_rad > 0) ||
+                                                      wide_search_beam_step < 1 ||
+                                                      wide_search_m / wide_search_step_m > 50))) {
+    return fail("wide search: range >= 0, step > 0, at most 50 steps, beam step >= 1");
+  }
+  if (!(wide_search_trigger >= 0 && wide_search_trigger <= 1)) {
+    return fail("wide_search_trigger must be in [0, 1]");
+  }
   if (!(min_matched_fraction >= 0 && min_matched_fraction <= 1)) {
     return fail("min_matched_fraction must be in [0, 1]");
   }
@@ -32,6 +44,7 @@ PreparedScan ScanMatcher::Prepare(const LaserScan& scan, double resolution_m) co
   const Pose2 robot_laser = scan.pose_robot_laser();
   out.end_points_robot.reserve(scan.ranges_m.size() / options_.beam_step + 1);
   out.free_points_robot.reserve(scan.ranges_m.size() / options_.beam_step + 1);
+  std::vector<size_t> beam;  // beam index of each end point
   for (size_t i = 0; i < scan.ranges_m.size(); i += options_.beam_step) {
     const double r = scan.ranges_m[i];
     if (!(r > resolution_m) || r >= scan.max_range_m || r > options_.max_range_m) continue;
@@ -42,6 +55,32 @@ PreparedScan ScanMatcher::Prepare(const LaserScan& scan, double resolution_m) co
     // cell whatever the beam's direction.
     out.free_points_robot.push_back(robot_laser *
                                     Eigen::Vector2d((r - M_SQRT2 * resolution_m) * dir));
+    beam.push_back(i);
+  }
+  // Normals by principal components of the end points of the neighbouring
+  // beams (+-2 beams, all within 4 cells of the point); accepted where the
+  // points lie on a line (smallest eigenvalue < 1% of the largest).
+  const size_t n = out.end_points_robot.size();
+  out.normals_robot.assign(n, Eigen::Vector2d::Zero());
+  const double max_gap2 = std::pow(4.0 * resolution_m, 2);
+  for (size_t j = 0; j < n; ++j) {
+    const Eigen::Vector2d& c = out.end_points_robot[j];
+    Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+    std::vector<Eigen::Vector2d> pts;
+    for (size_t q = j >= 2 ? j - 2 : 0; q < std::min(n, j + 3); ++q) {
+      if (beam[q] + 2 * options_.beam_step < beam[j] || beam[q] > beam[j] + 2 * options_.beam_step)
+        continue;
+      if ((out.end_points_robot[q] - c).squaredNorm() > max_gap2) continue;
+      pts.push_back(out.end_points_robot[q]);
+      mean += out.end_points_robot[q];
+    }
+    if (pts.size() < 3) continue;
+    mean /= static_cast<double>(pts.size());
+    Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
+    for (const auto& p : pts) cov += (p - mean) * (p - mean).transpose();
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(cov);
+    if (eig.eigenvalues()(0) > 0.01 * eig.eigenvalues()(1)) continue;
+    out.normals_robot[j] = eig.eigenvectors().col(0).normalized();
   }
   return out;
 }
@@ -170,8 +209,55 @@ Pose2 ScanMatcher::Refine(const grid::OccupancyGrid& map, const PreparedScan& sc
   return pose;
 }
 
+void ScanMatcher::HillClimb(const grid::OccupancyGrid& map, const PreparedScan& scan,
+                            size_t coarse_stride, int max_evaluations, MatchResult* result) const {
+  MatchResult& r = *result;
+  const int budget_end = max_evaluations;
+  double lin = options_.linear_step_m, ang = options_.angular_step_rad;
+  double sigma = std::max(options_.score_sigma_m, lin);
+  r.evaluation = Evaluate(map, scan, r.pose, sigma, coarse_stride);
+  ++r.evaluations;
+  int refinement = 0;
+  while (refinement <= options_.refinements && r.evaluations < budget_end) {
+    Pose2 best_pose = r.pose;
+    MatchEvaluation best = r.evaluation;
+    const double c = std::cos(r.pose.yaw), s = std::sin(r.pose.yaw);
+    const Pose2 moves[6] = {
+        {r.pose.x + c * lin, r.pose.y + s * lin, r.pose.yaw},
+        {r.pose.x - c * lin, r.pose.y - s * lin, r.pose.yaw},
+        {r.pose.x - s * lin, r.pose.y + c * lin, r.pose.yaw},
+        {r.pose.x + s * lin, r.pose.y - c * lin, r.pose.yaw},
+        {r.pose.x, r.pose.y, r.pose.yaw + ang},
+        {r.pose.x, r.pose.y, r.pose.yaw - ang},
+    };
+    for (const Pose2& m : moves) {
+      const MatchEvaluation e = Evaluate(map, scan, m, sigma, coarse_stride);
+      ++r.evaluations;
+      if (e.score > best.score) {
+        best = e;
+        best_pose = m;
+      }
+    }
+    if (best.score > r.evaluation.score) {
+      r.pose = best_pose;
+      r.evaluation = best;
+    } else {
+      ++refinement;
+      lin *= 0.5;
+      ang *= 0.5;
+      const double next_sigma = std::max(options_.score_sigma_m, lin);
+      if (next_sigma != sigma) {
+        sigma = next_sigma;
+        r.evaluation = Evaluate(map, scan, r.pose, sigma, coarse_stride);
+        ++r.evaluations;
+      }
+    }
+  }
+}
+
 MatchResult ScanMatcher::Optimize(const grid::OccupancyGrid& map, const PreparedScan& scan,
-                                  const Pose2& initial) const {
+                                  const Pose2& initial, bool icp_refine,
+                                  const Eigen::Matrix3d* prior_information) const {
   // Hill climbing with step halving (GMapping's ScanMatcher::optimize): try
   // the six moves +-x, +-y (robot frame), +-yaw; take the best improvement;
   // when none improves, halve the steps, up to 'refinements' times. The
@@ -209,58 +295,138 @@ MatchResult ScanMatcher::Optimize(const grid::OccupancyGrid& map, const Prepared
     }
     r.pose = best_pose;
   }
-  double lin = options_.linear_step_m, ang = options_.angular_step_rad;
-  double sigma = std::max(options_.score_sigma_m, lin);
-  r.evaluation = Evaluate(map, scan, r.pose, sigma, coarse_stride);
-  ++r.evaluations;
-  int refinement = 0;
-  while (refinement <= options_.refinements && r.evaluations < options_.max_evaluations) {
-    Pose2 best_pose = r.pose;
-    MatchEvaluation best = r.evaluation;
-    const double c = std::cos(r.pose.yaw), s = std::sin(r.pose.yaw);
-    const Pose2 moves[6] = {
-        {r.pose.x + c * lin, r.pose.y + s * lin, r.pose.yaw},
-        {r.pose.x - c * lin, r.pose.y - s * lin, r.pose.yaw},
-        {r.pose.x - s * lin, r.pose.y + c * lin, r.pose.yaw},
-        {r.pose.x + s * lin, r.pose.y - c * lin, r.pose.yaw},
-        {r.pose.x, r.pose.y, r.pose.yaw + ang},
-        {r.pose.x, r.pose.y, r.pose.yaw - ang},
-    };
-    for (const Pose2& m : moves) {
-      const MatchEvaluation e = Evaluate(map, scan, m, sigma, coarse_stride);
-      ++r.evaluations;
-      if (e.score > best.score) {
-        best = e;
-        best_pose = m;
-      }
-    }
-    if (best.score > r.evaluation.score) {
-      r.pose = best_pose;
-      r.evaluation = best;
-    } else {
-      ++refinement;
-      lin *= 0.5;
-      ang *= 0.5;
-      const double next_sigma = std::max(options_.score_sigma_m, lin);
-      if (next_sigma != sigma) {
-        sigma = next_sigma;
-        r.evaluation = Evaluate(map, scan, r.pose, sigma, coarse_stride);
-        ++r.evaluations;
-      }
-    }
-  }
+  HillClimb(map, scan, coarse_stride, options_.max_evaluations, &r);
   r.evaluation = Evaluate(map, scan, r.pose);
   ++r.evaluations;
-  const Pose2 refined = Refine(map, scan, r.pose, &r.evaluations);
-  const MatchEvaluation refined_eval = Evaluate(map, scan, refined);
-  ++r.evaluations;
-  if (refined_eval.score >= r.evaluation.score) {
-    r.pose = refined;
-    r.evaluation = refined_eval;
+  // Re-localization when the local search did not lock on: the odometry can
+  // be off by decimetres (the raw MIT CSAIL log stalls for a second and then
+  // jumps), beyond the hill climber's basin. A correlative search (Olson
+  // 2009) over +-wide_search_m and +-wide_search_rad on a coarse beam subset
+  // with a wide score kernel, then the same hill climbing from its best pose.
+  // The result replaces the local one only if it is more probable: higher
+  // log p(z | m, x) + log p(x | prediction) with the motion model's
+  // information (without one, a higher score). In a self-similar corridor
+  // the wide search finds shifted poses that fit as well, and the prior
+  // keeps the local one; after an odometry glitch hundreds of beams match
+  // that did not, which outweighs the prior by far.
+  if (options_.wide_search_m > 0.0 &&
+      r.evaluation.matched < options_.wide_search_trigger * static_cast<double>(scan.size())) {
+    const size_t stride = static_cast<size_t>(std::max(1, options_.wide_search_beam_step));
+    const double step_m = options_.wide_search_step_m;
+    const int nxy = static_cast<int>(std::ceil(options_.wide_search_m / step_m));
+    const int nyaw =
+        static_cast<int>(std::ceil(options_.wide_search_rad / options_.yaw_search_step_rad));
+    double best_score = -1.0;
+    Pose2 best_pose = initial;
+    for (int ia = -nyaw; ia <= nyaw; ++ia) {
+      const double yaw = initial.yaw + ia * options_.yaw_search_step_rad;
+      for (int ix = -nxy; ix <= nxy; ++ix) {
+        for (int iy = -nxy; iy <= nxy; ++iy) {
+          const Pose2 q(initial.x + ix * step_m, initial.y + iy * step_m, yaw);
+          const MatchEvaluation e = Evaluate(map, scan, q, step_m, stride);
+          ++r.evaluations;
+          if (e.score > best_score) {
+            best_score = e.score;
+            best_pose = q;
+          }
+        }
+      }
+    }
+    MatchResult wide;
+    wide.pose = best_pose;
+    HillClimb(map, scan, coarse_stride, options_.max_evaluations, &wide);
+    r.evaluations += wide.evaluations;
+    wide.evaluation = Evaluate(map, scan, wide.pose);
+    ++r.evaluations;
+    auto log_prior = [&](const Pose2& x) {
+      if (prior_information == nullptr) return 0.0;
+      const Eigen::Vector3d d(x.x - initial.x, x.y - initial.y, NormalizeAngle(x.yaw - initial.yaw));
+      return -0.5 * d.dot(*prior_information * d);
+    };
+    const bool better =
+        prior_information != nullptr
+            ? wide.evaluation.log_likelihood + log_prior(wide.pose) >
+                  r.evaluation.log_likelihood + log_prior(r.pose)
+            : wide.evaluation.score > r.evaluation.score;
+    if (better) {
+      r.pose = wide.pose;
+      r.evaluation = wide.evaluation;
+      r.relocalized = true;
+    }
+  }
+  if (icp_refine) {
+    const Pose2 refined = Refine(map, scan, r.pose, &r.evaluations);
+    const MatchEvaluation refined_eval = Evaluate(map, scan, refined);
+    ++r.evaluations;
+    if (refined_eval.score >= r.evaluation.score) {
+      r.pose = refined;
+      r.evaluation = refined_eval;
+    }
   }
   r.success = scan.size() > 0 && r.evaluation.matched >= options_.min_matched_fraction *
                                                              static_cast<double>(scan.size());
   return r;
+}
+
+MapEstimate ScanMatcher::MapRefine(const grid::OccupancyGrid& map, const PreparedScan& scan,
+                                   const Pose2& initial, const Pose2& prior_mean,
+                                   const Eigen::Matrix3d& prior_information,
+                                   double information_scale) const {
+  MapEstimate out;
+  out.pose = initial;
+  const int k = options_.kernel_cells;
+  const double inv_var = information_scale / (options_.likelihood_sigma_m * options_.likelihood_sigma_m);
+  // Robust weights: the score's Gaussian kernel (an EM step on the score, as
+  // in Refine), so beams that match far away count little.
+  const double inv_kernel = 1.0 / (2.0 * options_.score_sigma_m * options_.score_sigma_m);
+  Eigen::Matrix3d h_scan = Eigen::Matrix3d::Zero();
+  for (int iteration = 0; iteration < 12; ++iteration) {
+    const Pose2& x = out.pose;
+    const double c = std::cos(x.yaw), s = std::sin(x.yaw);
+    Eigen::Matrix3d h = Eigen::Matrix3d::Zero();
+    Eigen::Vector3d g = Eigen::Vector3d::Zero();
+    int matched = 0;
+    for (size_t i = 0; i < scan.size(); ++i) {
+      const Eigen::Vector2d& pe = scan.end_points_robot[i];
+      const Eigen::Vector2d& pf = scan.free_points_robot[i];
+      const Eigen::Vector2d hit(x.x + c * pe.x() - s * pe.y(), x.y + s * pe.x() + c * pe.y());
+      const Eigen::Vector2d free(x.x + c * pf.x() - s * pf.y(), x.y + s * pf.x() + c * pf.y());
+      Eigen::Vector2d match = Eigen::Vector2d::Zero();
+      double d2 = 0.0;
+      if (!FindMatch(map, hit, free, k, &match, &d2)) continue;
+      ++matched;
+      const double w = std::exp(-d2 * inv_kernel) * inv_var;
+      // d hit / d (x, y, yaw)
+      Eigen::Matrix<double, 2, 3> j;
+      j << 1.0, 0.0, -s * pe.x() - c * pe.y(),  //
+          0.0, 1.0, c * pe.x() - s * pe.y();
+      const Eigen::Vector2d e = hit - match;
+      const Eigen::Vector2d& nr = scan.normals_robot[i];
+      if (nr.squaredNorm() > 0.5) {
+        const Eigen::Vector2d nm(c * nr.x() - s * nr.y(), s * nr.x() + c * nr.y());
+        const Eigen::RowVector3d jl = nm.transpose() * j;
+        h += w * jl.transpose() * jl;
+        g += w * jl.transpose() * nm.dot(e);
+      } else {
+        h += w * j.transpose() * j;
+        g += w * j.transpose() * e;
+      }
+    }
+    Eigen::Vector3d ep(x.x - prior_mean.x, x.y - prior_mean.y, NormalizeAngle(x.yaw - prior_mean.yaw));
+    const Eigen::Matrix3d a = h + prior_information;
+    const Eigen::Vector3d b = g + prior_information * ep;
+    out.matched = matched;
+    h_scan = h;
+    ++out.iterations;
+    const Eigen::LDLT<Eigen::Matrix3d> ldlt(a);
+    if (ldlt.info() != Eigen::Success) break;
+    const Eigen::Vector3d step = -ldlt.solve(b);
+    if (!step.allFinite()) break;
+    out.pose = Pose2(x.x + step.x(), x.y + step.y(), x.yaw + step.z());
+    if (std::hypot(step.x(), step.y()) < 1e-4 && std::abs(step.z()) < 1e-5) break;
+  }
+  out.information = h_scan + prior_information;
+  return out;
 }
 
 }  // namespace sightline::rbpf

@@ -54,6 +54,13 @@ struct ScanMatcherOptions {
   double yaw_search_rad = 0.35;
   double yaw_search_step_rad = 0.025;
   int coarse_beam_step = 3;
+  // Wide correlative search (see Optimize) when fewer than wide_search_trigger
+  // of the beams matched after the local search; wide_search_m = 0 disables.
+  double wide_search_m = 0.0;
+  double wide_search_rad = 0.35;
+  double wide_search_step_m = 0.05;
+  int wide_search_beam_step = 6;
+  double wide_search_trigger = 0.5;
   // A match counts as successful when this fraction of the used beams
   // matched a map cell; otherwise the filter falls back to odometry.
   double min_matched_fraction = 0.3;
@@ -66,6 +73,10 @@ struct ScanMatcherOptions {
 struct PreparedScan {
   std::vector<Eigen::Vector2d> end_points_robot;
   std::vector<Eigen::Vector2d> free_points_robot;
+  // Unit normal of the surface at each end point (robot frame), estimated
+  // from the neighbouring end points of the same scan; zero where the
+  // neighbourhood is not line-like (corners, clutter, isolated returns).
+  std::vector<Eigen::Vector2d> normals_robot;
   size_t size() const { return end_points_robot.size(); }
 };
 
@@ -75,11 +86,22 @@ struct MatchEvaluation {
   int matched = 0;
 };
 
+// The maximum a posteriori pose of a scan given a Gaussian prior (the motion
+// model's prediction), and the Laplace approximation of the posterior around
+// it: information = H_scan + prior_information.
+struct MapEstimate {
+  Pose2 pose;
+  Eigen::Matrix3d information = Eigen::Matrix3d::Zero();
+  int matched = 0;
+  int iterations = 0;
+};
+
 struct MatchResult {
   Pose2 pose;
   MatchEvaluation evaluation;
   int evaluations = 0;
   bool success = false;
+  bool relocalized = false;  // the wide search replaced the local result
 };
 
 class ScanMatcher {
@@ -90,12 +112,35 @@ class ScanMatcher {
   PreparedScan Prepare(const LaserScan& scan, double resolution_m) const;
   MatchEvaluation Evaluate(const grid::OccupancyGrid& map, const PreparedScan& scan,
                            const Pose2& pose_map_robot) const;
+  // Heading sweep + annealed hill climbing; with 'icp_refine' also the
+  // point-to-point ICP polish.
+  // 'prior_information' (optional): information matrix of the prediction
+  // 'initial_pose_map_robot' (the motion model's), used to decide whether a
+  // wide-search result beats the local one (see Optimize).
   MatchResult Optimize(const grid::OccupancyGrid& map, const PreparedScan& scan,
-                       const Pose2& initial_pose_map_robot) const;
+                       const Pose2& initial_pose_map_robot, bool icp_refine = true,
+                       const Eigen::Matrix3d* prior_information = nullptr) const;
+  // Gauss-Newton on the robust point-to-line residuals (point-to-point where
+  // a beam has no normal) of the scan against the map, plus the prior
+  //   (x - prior_mean)^T prior_information (x - prior_mean),
+  // from 'initial' with correspondences re-found at every iteration (ICP
+  // with a prior; point-to-line as in Chen & Medioni 1992, Censi 2008). The
+  // scan's information counts each residual with variance
+  // likelihood_sigma_m^2 / information_scale, because neighbouring beams are
+  // far from independent. Along a featureless corridor the scan carries no
+  // information and the prior (the odometry) decides, which a matcher
+  // without prior cannot do: it slides.
+  MapEstimate MapRefine(const grid::OccupancyGrid& map, const PreparedScan& scan,
+                        const Pose2& initial, const Pose2& prior_mean,
+                        const Eigen::Matrix3d& prior_information, double information_scale) const;
 
  private:
   MatchEvaluation Evaluate(const grid::OccupancyGrid& map, const PreparedScan& scan,
                            const Pose2& pose_map_robot, double score_sigma_m, size_t stride) const;
+  // Annealed hill climbing from result->pose while result->evaluations <
+  // max_evaluations.
+  void HillClimb(const grid::OccupancyGrid& map, const PreparedScan& scan, size_t coarse_stride,
+                 int max_evaluations, MatchResult* result) const;
   Pose2 Refine(const grid::OccupancyGrid& map, const PreparedScan& scan, const Pose2& initial,
                int* evaluations) const;
   ScanMatcherOptions options_;

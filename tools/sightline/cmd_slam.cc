@@ -22,6 +22,7 @@ struct SlamArgs {
   std::string log;
   std::string out;
   uint64_t seed = 1;
+  std::string proposal = "sampled";
   rbpf::RbpfOptions options;
 };
 
@@ -54,8 +55,10 @@ std::vector<Pose2> CorrectedPoses(const RunLog& log, const std::vector<int>& pro
   return out;
 }
 
-int RunSlam(const SlamArgs& args) {
+int RunSlam(SlamArgs args) {
   const auto wall_start = std::chrono::steady_clock::now();
+  args.options.proposal = args.proposal == "sampled" ? rbpf::RbpfOptions::Proposal::kSampled
+                                                     : rbpf::RbpfOptions::Proposal::kLaplace;
   io::CarmenReadReport read_report;
   const RunLog log = io::ReadCarmenLog(args.log, {}, &read_report);
   if (log.scans.empty()) throw InputError(args.log, 0, "no laser scans (FLASER/ROBOTLASER1)");
@@ -190,6 +193,17 @@ void AddSlamCommand(CLI::App* app, CommandRunner* selected) {
       ->capture_default_str();
   sub->add_option("--resample-threshold", o.resample_threshold,
                   "resample when Neff < this fraction of the particles")
+      ->capture_default_str();
+  sub->add_option("--proposal", args->proposal,
+                  "laplace (Gaussian at the MAP pose with the odometry prior) or sampled "
+                  "(Grisetti 2007's K poses around the match)")
+      ->check(CLI::IsMember({"laplace", "sampled"}))
+      ->capture_default_str();
+  sub->add_option("--proposal-information-scale", o.proposal_information_scale,
+                  "laplace proposal: scan information per beam, x 1/likelihood-sigma^2")
+      ->capture_default_str();
+  sub->add_option("--motion-alphas", o.motion_alphas,
+                  "odometry noise alpha1..alpha4 (Probabilistic Robotics Table 5.6)")
       ->capture_default_str();
   sub->add_option("--proposal-range", o.proposal_linear_range_m,
                   "improved proposal: +- range of the sampled poses around the match, m")

@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+
 #include "frontends/io/path_file.h"
 #include "frontends/io/world_file.h"
 #include "frontends/sim/simulator.h"
@@ -25,6 +28,14 @@ RunLog LoopRun(uint64_t seed, double odometry_scale = 1.0) {
 // Final position error of a trajectory of poses against the truth.
 double FinalError(const RunLog& log, const Pose2& estimate) {
   return (log.true_poses.back().pose_map_robot.translation() - estimate.translation()).norm();
+}
+
+// The true robot pose at (or just before) time t.
+Pose2 TruthAt(const RunLog& log, double t) {
+  auto it = std::upper_bound(log.true_poses.begin(), log.true_poses.end(), t,
+                             [](double time, const TruePose& p) { return time < p.time_s; });
+  if (it != log.true_poses.begin()) --it;
+  return it->pose_map_robot;
 }
 
 RbpfOptions SmallFilter(int particles) {
@@ -101,6 +112,47 @@ TEST(RbpfMapper, TrajectoryEntropyRisesWhenOnlyOdometryIsLeft) {
   ASSERT_EQ(mapper.num_updates(), 25);
   EXPECT_GT(entropy.back(), before + 1.0);
   EXPECT_GT(entropy.back(), entropy[entropy.size() / 2]);
+}
+
+TEST(RbpfMapper, TrajectoryEntropyDropsWhenTheLoopIsClosed) {
+  // Down the first corridor of the loop world and back: the laser works
+  // while the robot is within 10 m of the start corner, and is blinded (no
+  // valid beam) beyond, where it drives 10 m on, turns around and comes
+  // back. Blind, the particles follow the motion model and the trajectory
+  // posterior spreads; back on mapped ground the real scans re-localize the
+  // particles against the start area (its end wall fixes the position along
+  // the corridor), the weights tell them apart and resampling keeps the
+  // consistent ones: the trajectory entropy falls, as when a loop is closed
+  // (Stachniss et al. 2005, Sec. IV and Fig. 2).
+  World world = io::ReadWorldFile(testing::DataPath("worlds/loop/world.yaml"));
+  world.cameras.clear();
+  for (double& a : world.odometry_noise.alphas) a *= 0.3;
+  sim::Simulator sim(world, {}, 21);
+  sim.DrivePath({{{20.0, 1.0}, M_PI}, {{3.0, 1.0}, M_PI}});
+  const RunLog& log = sim.log();
+  RbpfOptions options = SmallFilter(30);
+  RbpfMapper mapper(options, 5);
+  double before_blind = NAN, blind_end = NAN, after_return = NAN;
+  bool was_blind = false, returned = false;
+  for (const LaserScan& real : log.scans) {
+    const bool blind = TruthAt(log, real.time_s).x > 10.0;
+    LaserScan scan = real;
+    if (blind) std::fill(scan.ranges_m.begin(), scan.ranges_m.end(), 0.0);
+    if (blind && !was_blind) before_blind = mapper.TrajectoryEntropy();
+    if (was_blind && !blind) {
+      blind_end = mapper.TrajectoryEntropy();
+      returned = true;
+    }
+    was_blind = blind;
+    mapper.AddScan(scan);
+  }
+  after_return = mapper.TrajectoryEntropy();
+  ASSERT_TRUE(returned);
+  EXPECT_GT(blind_end, before_blind + 1.0);
+  EXPECT_LT(after_return, blind_end - 0.5);
+  // Not asserted: the position error. Along this featureless corridor the
+  // scan matcher has no prior and slides (1.4 m here, dead reckoning 1.0 m);
+  // see the RBPF notes in README.md.
 }
 
 TEST(RbpfMapper, RejectsBadInput) {
