@@ -109,8 +109,12 @@ class Parser : public YamlFile {
       r.seen = true;
     } else if (status_text == "unseen") {
       r.seen = false;
+    } else if (status_text == "intrinsics") {
+      r.seen = false;
+      r.intrinsics_only = true;
     } else {
-      Fail(status, "'status' must be calibrated or unseen, got '" + status_text + "'");
+      Fail(status,
+           "'status' must be calibrated or unseen, or intrinsics, got '" + status_text + "'");
     }
 
     CameraIntrinsics& k = cam.intrinsics;
@@ -243,7 +247,8 @@ void WriteCamerasYaml(const std::vector<CameraRecord>& cameras, const std::strin
 
     out << YAML::BeginMap;
     out << YAML::Key << "id" << YAML::Value << cam.id;
-    out << YAML::Key << "status" << YAML::Value << (r.seen ? "calibrated" : "unseen");
+    const char* status = r.intrinsics_only ? "intrinsics" : (r.seen ? "calibrated" : "unseen");
+    out << YAML::Key << "status" << YAML::Value << status;
     out << YAML::Key << "resolution" << YAML::Value << YAML::Flow << YAML::BeginSeq << k.width
         << k.height << YAML::EndSeq;
     const double m[9] = {k.fx, 0.0, k.cx, 0.0, k.fy, k.cy, 0.0, 0.0, 1.0};
@@ -252,15 +257,17 @@ void WriteCamerasYaml(const std::vector<CameraRecord>& cameras, const std::strin
     out << YAML::Key << "distortion" << YAML::Value;
     EmitNumbers(&out, k.distortion.data(), 5, path, what);
 
-    const std::array<double, 7> pose = TranslationQuaternionFields(cam.pose_map_camera);
-    out << YAML::Key << "T_map_camera" << YAML::Value << YAML::BeginMap;
-    out << YAML::Key << "position" << YAML::Value;
-    EmitNumbers(&out, pose.data(), 3, path, what);
-    out << YAML::Key << "quaternion" << YAML::Value;
-    EmitNumbers(&out, pose.data() + 3, 4, path, what);
-    out << YAML::EndMap;
+    if (!r.intrinsics_only) {
+      const std::array<double, 7> pose = TranslationQuaternionFields(cam.pose_map_camera);
+      out << YAML::Key << "T_map_camera" << YAML::Value << YAML::BeginMap;
+      out << YAML::Key << "position" << YAML::Value;
+      EmitNumbers(&out, pose.data(), 3, path, what);
+      out << YAML::Key << "quaternion" << YAML::Value;
+      EmitNumbers(&out, pose.data() + 3, 4, path, what);
+      out << YAML::EndMap;
+    }
 
-    if (r.covariance) {
+    if (r.covariance && !r.intrinsics_only) {
       double c[36];
       for (int i = 0; i < 6; ++i) {
         for (int j = 0; j < 6; ++j) c[6 * i + j] = (*r.covariance)(i, j);

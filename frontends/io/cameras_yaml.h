@@ -3,7 +3,7 @@
 //
 //   cameras:
 //     - id: cam01
-//       status: calibrated            # calibrated | unseen
+//       status: calibrated            # calibrated | unseen | intrinsics
 //       resolution: [640, 480]
 //       camera_matrix: [fx, 0, cx, 0, fy, cy, 0, 0, 1]
 //       distortion: [k1, k2, p1, p2, k3]
@@ -15,6 +15,9 @@
 //                                     # rotation perturbation applied on the right
 //       detections: 12                # optional
 //       max_range: 8.0                # optional
+//
+// Status 'intrinsics' is a camera whose intrinsics alone were calibrated
+// (sightline intrinsics): it has no T_map_camera and no covariance.
 #ifndef SIGHTLINE_FRONTENDS_IO_CAMERAS_YAML_H_
 #define SIGHTLINE_FRONTENDS_IO_CAMERAS_YAML_H_
 
@@ -30,6 +33,8 @@ namespace sightline::io {
 struct CameraRecord {
   CameraSpec camera;
   bool seen = true;  // false: status unseen (pose and covariance meaningless)
+  // Status 'intrinsics': calibrated intrinsics, no pose (seen is false).
+  bool intrinsics_only = false;
   std::optional<Eigen::Matrix<double, 6, 6>> covariance;
   int num_detections = 0;
 };

@@ -614,6 +614,7 @@ RunLog ReadCarmenLog(const std::string& path, const CarmenReadOptions& options,
     const std::vector<std::string_view> fields = SplitFields(line);
     try {
       parser.ParseLine(fields, reader.line_number());
+      rep.message_lines.resize(log.order.size(), reader.line_number());
     } catch (const InputError& e) {
       malformed(reader.WithTruncationNote(e));
     }

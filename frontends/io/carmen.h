@@ -44,6 +44,7 @@ struct CarmenReadReport {
   int lines = 0;
   std::map<std::string, int> skipped_types;  // unknown message type -> count
   std::vector<std::string> errors;           // "file:line: problem", when skipping
+  std::vector<int> message_lines;            // line of each message, parallel to RunLog::order
 };
 
 // Throws InputError (file, line, problem) on malformed input, an empty file

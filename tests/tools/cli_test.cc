@@ -7,30 +7,15 @@
 #include <sstream>
 
 #include "frontends/io/carmen.h"
+#include "tests/support/cli_runner.h"
 #include "tests/support/test_support.h"
 #include "tools/sightline/command.h"
 
 namespace sightline::cli {
 namespace {
 
-struct Result {
-  int code;
-  std::string out;
-  std::string err;
-};
-
-Result RunCli(std::vector<std::string> args) {
-  args.insert(args.begin(), "sightline");
-  std::vector<char*> argv;
-  for (std::string& a : args) argv.push_back(a.data());
-  std::ostringstream out, err;
-  std::streambuf* old_out = std::cout.rdbuf(out.rdbuf());
-  std::streambuf* old_err = std::cerr.rdbuf(err.rdbuf());
-  const int code = RunSightline(static_cast<int>(argv.size()), argv.data());
-  std::cout.rdbuf(old_out);
-  std::cerr.rdbuf(old_err);
-  return {code, out.str(), err.str()};
-}
+using Result = testing::CliResult;
+using testing::RunCli;
 
 const std::vector<std::string> kCommands = {"simulate",  "world",      "check",      "slam",
                                             "eval",      "detect",     "intrinsics", "calibrate",
@@ -59,7 +44,7 @@ TEST(Cli, UnknownSubcommandAndMissingOptionAreUsageErrors) {
 }
 
 TEST(Cli, PlannedCommandsSayNotBuiltYet) {
-  const Result r = RunCli({"posegraph", "--g2o", "x.g2o"});
+  const Result r = RunCli({"explore", "--world", "w.yaml", "--out", "o"});
   EXPECT_EQ(r.code, kExitNotBuilt);
   EXPECT_NE(r.err.find("not built yet"), std::string::npos);
 }

@@ -9,7 +9,11 @@ sightline_add_library(cli
     cmd_check.cc
     cmd_slam.cc
     cmd_eval.cc
+    cmd_calibrate.cc
+    cmd_detect.cc
+    cmd_intrinsics.cc
+    cmd_posegraph.cc
     cmd_planned.cc
-  DEPS sightline::io sightline::eval sightline::sim sightline::rbpf yaml-cpp CLI11::CLI11 nlohmann_json::nlohmann_json)
+  DEPS sightline::io sightline::eval sightline::sim sightline::rbpf sightline::camnet sightline::apriltag_frontend sightline::calibration sightline::smoother yaml-cpp CLI11::CLI11 nlohmann_json::nlohmann_json)
 add_executable(sightline main.cc)
 target_link_libraries(sightline PRIVATE sightline::cli)

@@ -30,30 +30,6 @@ void AddPlannedCommands(CLI::App* app, CommandRunner* selected) {
   static double d1 = 0.0;
   static std::vector<std::string> files;
 
-  CLI::App* detect = AddCommand(app, "detect", "detect AprilTags in an image, print JSON", selected,
-                                NotBuilt("detect", "issue #4"));
-  detect->add_option("--image", s1, "image file")->required();
-  detect->add_option("--family", s2, "tag family (default tag36h11)");
-
-  CLI::App* intr = AddCommand(app, "intrinsics", "intrinsic calibration from images", selected,
-                              NotBuilt("intrinsics", "issue #4"));
-  intr->add_option("--images", files, "calibration images")->required();
-  intr->add_option("--board", s1, "chessboard:COLSxROWS:SQUARE_M or target:WORLD");
-  intr->add_option("--out", s2, "camera YAML to write");
-
-  CLI::App* calib =
-      AddCommand(app, "calibrate", "offline camera-network calibration from a run log", selected,
-                 NotBuilt("calibrate", "issue #4"));
-  calib->add_option("--log", s1, "run log")->required();
-  calib->add_option("--out", s2, "output directory")->required();
-
-  CLI::App* pg = AddCommand(app, "posegraph", "solve a g2o pose graph with Ceres", selected,
-                            NotBuilt("posegraph", "issue #5"));
-  pg->add_option("--g2o", s1, "input g2o file")->required();
-  pg->add_option("--init", s2, "odometry|chordal|file");
-  pg->add_option("--cost", s3, "mahalanobis|sesync");
-  pg->add_option("--out", s4, "output g2o file");
-
   CLI::App* cc = AddCommand(app, "crosscheck", "compare EKF, RBPF and smoother on a run log",
                             selected, NotBuilt("crosscheck", "issue #5"));
   cc->add_option("--log", s1, "run log")->required();

@@ -26,6 +26,10 @@ int RunSightline(int argc, char** argv) {
   AddCheckCommand(&app, &selected);
   AddSlamCommand(&app, &selected);
   AddEvalCommand(&app, &selected);
+  AddCalibrateCommand(&app, &selected);
+  AddDetectCommand(&app, &selected);
+  AddIntrinsicsCommand(&app, &selected);
+  AddPosegraphCommand(&app, &selected);
   AddPlannedCommands(&app, &selected);
   try {
     app.parse(argc, argv);

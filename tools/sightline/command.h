@@ -30,6 +30,10 @@ void AddWorldCommand(CLI::App* app, CommandRunner* selected);
 void AddCheckCommand(CLI::App* app, CommandRunner* selected);
 void AddSlamCommand(CLI::App* app, CommandRunner* selected);
 void AddEvalCommand(CLI::App* app, CommandRunner* selected);
+void AddCalibrateCommand(CLI::App* app, CommandRunner* selected);
+void AddDetectCommand(CLI::App* app, CommandRunner* selected);
+void AddIntrinsicsCommand(CLI::App* app, CommandRunner* selected);
+void AddPosegraphCommand(CLI::App* app, CommandRunner* selected);
 // Subcommands later issues fill in; they answer "not built yet" (exit 3).
 void AddPlannedCommands(CLI::App* app, CommandRunner* selected);
 

@@ -1,0 +1,59 @@
+#include "estimation/camnet/run_log_filter.h"
+
+namespace sightline::camnet {
+
+Pose2 InitialPoseOfRunLog(const RunLog& log) {
+  return log.odometry.empty() ? Pose2() : log.odometry.front().pose_odom_robot;
+}
+
+RunLogFilterReport FilterRunLog(
+    const RunLog& log, CameraNetworkEkf* ekf,
+    const std::function<void(const TruePose&, const CameraNetworkEkf&)>& on_true_pose) {
+  RunLogFilterReport report;
+  bool have_odometry = false;
+  Pose2 last_odometry;
+  DetectionGroup group;
+  std::vector<TagObservation> tags;
+  const auto flush = [&]() {
+    if (group.detections.empty()) return;
+    group.report = ekf->Update(group.camera_id, tags);
+    report.groups.push_back(std::move(group));
+    group = DetectionGroup();
+    tags.clear();
+  };
+  for (const RunLog::MessageRef& ref : log.order) {
+    if (ref.type != RunLog::MessageType::kDetection) flush();
+    switch (ref.type) {
+      case RunLog::MessageType::kOdometry: {
+        const Pose2& pose = log.odometry[ref.index].pose_odom_robot;
+        if (have_odometry) ekf->Predict(last_odometry, pose);
+        last_odometry = pose;
+        have_odometry = true;
+        ++report.odometry_messages;
+        break;
+      }
+      case RunLog::MessageType::kDetection: {
+        const TargetDetection& d = log.detections[ref.index];
+        if (!group.detections.empty() &&
+            (d.camera_id != group.camera_id || d.time_s != group.time_s)) {
+          flush();
+        }
+        group.camera_id = d.camera_id;
+        group.time_s = d.time_s;
+        group.detections.push_back(ref.index);
+        tags.push_back({d.tag_id, d.corners_px});
+        break;
+      }
+      case RunLog::MessageType::kTruePose:
+        if (on_true_pose) on_true_pose(log.true_poses[ref.index], *ekf);
+        break;
+      case RunLog::MessageType::kLaser:
+      case RunLog::MessageType::kImage:
+        break;
+    }
+  }
+  flush();
+  return report;
+}
+
+}  // namespace sightline::camnet

@@ -1,0 +1,204 @@
+// `sightline calibrate` driven in-process: a simulated hospital run, the same
+// run with bad detections spliced in, and logs without intrinsics.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "frontends/io/cameras_yaml.h"
+#include "tests/support/test_support.h"
+#include "tools/sightline/command.h"
+
+namespace sightline::cli {
+namespace {
+
+struct Result {
+  int code;
+  std::string out;
+  std::string err;
+};
+
+// Runs the tool with stdout and stderr captured.
+Result Sightline(std::vector<std::string> args) {
+  args.insert(args.begin(), "sightline");
+  std::vector<char*> argv;
+  for (std::string& a : args) argv.push_back(a.data());
+  std::ostringstream out, err;
+  std::streambuf* old_out = std::cout.rdbuf(out.rdbuf());
+  std::streambuf* old_err = std::cerr.rdbuf(err.rdbuf());
+  const int code = RunSightline(static_cast<int>(argv.size()), argv.data());
+  std::cout.rdbuf(old_out);
+  std::cerr.rdbuf(old_err);
+  return {code, out.str(), err.str()};
+}
+
+std::vector<std::string> ReadLines(const std::string& path) {
+  std::ifstream in(path);
+  std::vector<std::string> lines;
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  return lines;
+}
+
+void WriteLines(const std::string& path, const std::vector<std::string>& lines) {
+  std::ofstream out(path);
+  for (const std::string& l : lines) out << l << "\n";
+}
+
+nlohmann::json ReadJson(const std::string& path) {
+  std::ifstream in(path);
+  return nlohmann::json::parse(in);
+}
+
+// A short drive in the hospital, from the lobby down the west corridor past
+// cam09, cam01 and cam02 (the other seven cameras stay unseen).
+class CalibrateCliTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new std::string(testing::ScratchDir());
+    std::ofstream(*dir_ + "/path.txt") << "-4.5 9.5\n-4.4 4.5\n-4.9 -8.0\n";
+    const Result s = Sightline({"simulate", "--world", World(), "--path", *dir_ + "/path.txt",
+                                "--seed", "3", "--no-laser", "--out", *dir_ + "/run.log"});
+    ASSERT_EQ(s.code, 0) << s.err;
+  }
+  static void TearDownTestSuite() { delete dir_; }
+  static std::string World() { return testing::DataPath("worlds/hospital/world.yaml"); }
+  static std::string Log() { return *dir_ + "/run.log"; }
+  static std::string Dir() { return *dir_; }
+  static std::string* dir_;
+};
+std::string* CalibrateCliTest::dir_ = nullptr;
+
+TEST_F(CalibrateCliTest, CalibratesTheSeenCamerasAndListsTheUnseenOnes) {
+  const std::string out = Dir() + "/calib";
+  const Result r = Sightline({"calibrate", "--log", Log(), "--out", out});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto summary = nlohmann::json::parse(r.out);
+  EXPECT_GE(summary["cameras_calibrated"].get<int>(), 2);
+  EXPECT_EQ(summary["warnings"], 0) << r.out;
+
+  const std::vector<io::CameraRecord> cameras = io::ReadCamerasYaml(out + "/cameras.yaml");
+  ASSERT_EQ(cameras.size(), 10u);
+  const auto report = ReadJson(out + "/report.json");
+  int seen = 0;
+  for (const io::CameraRecord& c : cameras) {
+    if (!c.seen) continue;
+    ++seen;
+    ASSERT_TRUE(c.covariance.has_value()) << c.camera.id;
+    EXPECT_GE(c.num_detections, 1) << c.camera.id;
+    EXPECT_EQ(c.camera.intrinsics.width, c.camera.id == "cam05" ? 800 : 640);
+  }
+  EXPECT_EQ(seen, summary["cameras_calibrated"].get<int>());
+  EXPECT_EQ(report["cameras_never_seen"].size(), 10u - seen);
+  for (const auto& c : report["cameras"]) {
+    if (c["status"] != "calibrated") {
+      EXPECT_EQ(c["status"], "unseen");
+      continue;
+    }
+    // Plumbing, not accuracy (tests/estimation/camnet checks the filter): the
+    // truth fields are there and sane. The odometry of this world drifts by
+    // decimetres before the first camera, so absolute errors are decimetres.
+    ASSERT_TRUE(c.contains("truth")) << c.dump();
+    EXPECT_LT(c["truth"]["position_error_m"].get<double>(), 1.0) << c.dump();
+    EXPECT_LT(c["truth"]["rotation_error_deg"].get<double>(), 10.0) << c.dump();
+    EXPECT_GT(c["truth"]["nees"].get<double>(), 0.0) << c.dump();
+    EXPECT_EQ(c["sigma_position_m"].size(), 3u);
+  }
+  EXPECT_EQ(report["noise"]["pixel_source"], "log PARAM sim_pixel_noise_px");
+  EXPECT_GT(report["filter"]["updates"].get<int>(), 20);
+  EXPECT_TRUE(report["robot"].contains("nees_final"));
+}
+
+TEST_F(CalibrateCliTest, BadDetectionsAreSkippedWithCountedWarningsNamingFileAndLine) {
+  std::vector<std::string> lines = ReadLines(Log());
+  // Splice the bad lines in after the first detection (declarations come first).
+  size_t at = 0;
+  for (size_t i = 0; i < lines.size() && at == 0; ++i) {
+    if (lines[i].rfind("SL_DETECTION", 0) == 0) at = i + 1;
+  }
+  ASSERT_GT(at, 0u);
+  const std::string stamp = " - 1.0 host 1.0";
+  const std::vector<std::string> bad = {
+      "SL_DETECTION cam99 0 100 200 140 200 140 160 100 160" + stamp,   // unknown camera
+      "SL_DETECTION cam01 42 100 200 140 200 140 160 100 160" + stamp,  // unknown tag
+      "SL_DETECTION cam01 0 100 200 5000 200 140 160 100 160" + stamp,  // outside the image
+      "SL_DETECTION cam01 1 100 100 110 110 120 120 130 130" + stamp,   // collinear
+      "SL_DETECTION cam01 0 100 200 140 200 nan 160 100 160" + stamp,   // malformed
+  };
+  lines.insert(lines.begin() + static_cast<long>(at), bad.begin(), bad.end());
+  const std::string log = Dir() + "/bad.log";
+  WriteLines(log, lines);
+  auto line_of = [&](size_t k) { return log + ":" + std::to_string(at + 1 + k); };
+
+  const std::string out = Dir() + "/bad_calib";
+  const Result r = Sightline({"calibrate", "--log", log, "--out", out});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto report = ReadJson(out + "/report.json");
+  const auto& w = report["warnings"];
+  EXPECT_EQ(w["count"], 5) << w.dump(2);
+  EXPECT_EQ(w["by_kind"]["unknown_camera"], 1);
+  EXPECT_EQ(w["by_kind"]["unknown_tag"], 1);
+  EXPECT_EQ(w["by_kind"]["corner_outside_image"], 1);
+  EXPECT_EQ(w["by_kind"]["degenerate_corners"], 1);
+  EXPECT_EQ(w["by_kind"]["malformed_line"], 1);
+  std::map<std::string, std::string> where;
+  for (const auto& item : w["list"]) where[item["kind"]] = item["where"];
+  EXPECT_EQ(where["unknown_camera"], line_of(0));
+  EXPECT_EQ(where["unknown_tag"], line_of(1));
+  EXPECT_EQ(where["corner_outside_image"], line_of(2));
+  EXPECT_EQ(where["degenerate_corners"], line_of(3));
+  EXPECT_EQ(where["malformed_line"], line_of(4));
+  // The rest of the log is still used: the same cameras as without the bad lines.
+  const auto good = nlohmann::json::parse(
+      Sightline({"calibrate", "--log", Log(), "--out", Dir() + "/good_calib"}).out);
+  EXPECT_EQ(report["cameras_calibrated"], good["cameras_calibrated"]);
+  EXPECT_EQ(report["errors_vs_truth"]["position_median_m"],
+            ReadJson(Dir() + "/good_calib/report.json")["errors_vs_truth"]["position_median_m"]);
+}
+
+TEST_F(CalibrateCliTest, IntrinsicsComeFromTheWorldWhenTheLogHasNone) {
+  std::vector<std::string> lines = ReadLines(Log());
+  for (std::string& l : lines) {
+    if (l.rfind("SL_CAMERA ", 0) != 0) continue;
+    std::istringstream in(l);
+    std::string type, id, w, h;
+    in >> type >> id >> w >> h;
+    l = type + " " + id + " " + w + " " + h;  // declared without intrinsics
+  }
+  const std::string log = Dir() + "/uncalibrated.log";
+  WriteLines(log, lines);
+
+  const Result without = Sightline({"calibrate", "--log", log, "--out", Dir() + "/no_world"});
+  ASSERT_EQ(without.code, 0) << without.err;
+  const auto report = ReadJson(Dir() + "/no_world/report.json");
+  EXPECT_EQ(report["cameras_calibrated"], 0);
+  EXPECT_EQ(report["warnings"]["by_kind"]["no_intrinsics"], 10);
+  for (const auto& c : report["cameras"]) EXPECT_EQ(c["status"], "no_intrinsics");
+  EXPECT_TRUE(io::ReadCamerasYaml(Dir() + "/no_world/cameras.yaml").empty());
+
+  const Result with =
+      Sightline({"calibrate", "--log", log, "--world", World(), "--out", Dir() + "/with_world"});
+  ASSERT_EQ(with.code, 0) << with.err;
+  const auto calibrated = ReadJson(Dir() + "/with_world/report.json");
+  EXPECT_GE(calibrated["cameras_calibrated"].get<int>(), 2);
+  EXPECT_EQ(calibrated["cameras"][0]["intrinsics_source"], "world");
+}
+
+TEST_F(CalibrateCliTest, CommandLineErrorsAndThePlannedImageHook) {
+  EXPECT_EQ(Sightline({"calibrate", "--out", Dir() + "/x"}).code, kExitUsage);
+  EXPECT_EQ(Sightline({"calibrate", "--log", Dir() + "/missing.log", "--out", Dir() + "/x"}).code,
+            kExitUsage);
+  const Result hook =
+      Sightline({"calibrate", "--log", Log(), "--out", Dir() + "/x", "--intrinsics-from-images"});
+  EXPECT_EQ(hook.code, kExitNotBuilt);
+  EXPECT_NE(hook.err.find("not built yet"), std::string::npos) << hook.err;
+  // A log that is not a run log at all is an input error naming the file.
+  const std::string empty = testing::WriteScratchFile("empty.log", "# nothing\n");
+  const Result bad = Sightline({"calibrate", "--log", empty, "--out", Dir() + "/x"});
+  EXPECT_EQ(bad.code, kExitInputError);
+  EXPECT_NE(bad.err.find("empty.log"), std::string::npos) << bad.err;
+}
+
+}  // namespace
+}  // namespace sightline::cli

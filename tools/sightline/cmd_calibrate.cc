@@ -1,0 +1,436 @@
+// sightline calibrate: offline camera-network calibration from a run log.
+// Runs the camera-network EKF (estimation/camnet) over the log's odometry and
+// tag detections and writes DIR/cameras.yaml (every camera with intrinsics:
+// the calibrated ones with T_map_camera, its 6x6 covariance and the number of
+// detections used; the others as 'unseen') and DIR/report.json (per-camera
+// errors against the log's ground truth when it has SL_TRUE_CAMERA lines,
+// NEES, the uncertainty of the camera map and of the robot, and every warning
+// with file:line).
+//
+// Bad input does not stop the job: a malformed line (including a detection
+// naming an undeclared camera or tag), a corner outside the image, a
+// degenerate corner set, a detection outside the innovation gate: each is
+// skipped with a counted warning and the rest of the log is used.
+//
+// Intrinsics come from the log's SL_CAMERA lines, else from --world. Their
+// estimation from images (SL_IMAGE / SL_DETECTION image paths) needs the
+// intrinsic calibration of frontends/calibration and is not wired in yet:
+// --intrinsics-from-images answers "not built yet" (exit 3), and cameras
+// without intrinsics are reported as 'no_intrinsics'.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <iostream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <set>
+
+#include "estimation/camnet/camera_network_ekf.h"
+#include "estimation/camnet/chi_square.h"
+#include "estimation/camnet/run_log_filter.h"
+#include "frontends/io/cameras_yaml.h"
+#include "frontends/io/carmen.h"
+#include "frontends/io/text_io.h"
+#include "frontends/io/world_file.h"
+#include "tools/sightline/command.h"
+
+namespace sightline::cli {
+
+namespace {
+
+constexpr double kRadToDeg = 180.0 / M_PI;
+// Warnings listed one by one in the report (all are counted).
+constexpr size_t kMaxListedWarnings = 1000;
+
+struct CalibrateArgs {
+  std::string log;
+  std::string out;
+  std::string world;
+  double pixel_noise_px = 0.0;  // 0: from the log's PARAMs or the world
+  double gate_probability = 0.9999;
+  bool intrinsics_from_images = false;
+};
+
+class Warnings {
+ public:
+  void Add(const std::string& kind, const std::string& where, const std::string& message) {
+    ++counts_[kind];
+    ++total_;
+    if (list_.size() < kMaxListedWarnings) {
+      list_.push_back({{"kind", kind}, {"where", where}, {"message", message}});
+    }
+  }
+  int total() const { return total_; }
+  nlohmann::json ToJson() const {
+    nlohmann::json by_kind = nlohmann::json::object();
+    for (const auto& [kind, n] : counts_) by_kind[kind] = n;
+    return {{"count", total_},
+            {"by_kind", by_kind},
+            {"listed", list_.size()},
+            {"list", list_.empty() ? nlohmann::json::array() : nlohmann::json(list_)}};
+  }
+
+ private:
+  std::map<std::string, int> counts_;
+  std::vector<nlohmann::json> list_;
+  int total_ = 0;
+};
+
+// A malformed line as the reader words it (carmen.cc).
+std::string MalformedKind(const std::string& error) {
+  if (error.find("SL_DETECTION") != std::string::npos) {
+    if (error.find("is not declared by an earlier SL_CAMERA") != std::string::npos) {
+      return "unknown_camera";
+    }
+    if (error.find("is not declared by the SL_TARGET_TAG") != std::string::npos) {
+      return "unknown_tag";
+    }
+  }
+  return "malformed_line";
+}
+
+std::optional<double> NumericParam(const RunLog& log, const std::string& name) {
+  const std::string* value = log.FindParam(name);
+  double v = 0.0;
+  if (value == nullptr || !io::ParseDouble(*value, &v) || !std::isfinite(v)) return std::nullopt;
+  return v;
+}
+
+nlohmann::json UncertaintyJson(const camnet::Uncertainty& u) {
+  return {
+      {"dim", u.dim}, {"trace", u.trace}, {"log_det", u.log_det}, {"entropy_nats", u.entropy_nats}};
+}
+
+nlohmann::json PoseJson(const Pose3& pose) {
+  const std::array<double, 7> f = io::TranslationQuaternionFields(pose);
+  return {{"position", {f[0], f[1], f[2]}}, {"quaternion", {f[3], f[4], f[5], f[6]}}};
+}
+
+double Median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  return 0.5 * (v[(v.size() - 1) / 2] + v[v.size() / 2]);
+}
+
+int RunCalibrate(const CalibrateArgs& args) {
+  if (args.intrinsics_from_images) {
+    std::cerr << "sightline calibrate: --intrinsics-from-images: not built yet (needs the "
+                 "intrinsic calibration of frontends/calibration, issue #4 item 4); give "
+                 "intrinsics in the log's SL_CAMERA lines or with --world\n";
+    return kExitNotBuilt;
+  }
+  const auto start = std::chrono::steady_clock::now();
+  Warnings warnings;
+
+  io::CarmenReadOptions read_options;
+  read_options.skip_malformed_lines = true;
+  io::CarmenReadReport read_report;
+  const RunLog log = io::ReadCarmenLog(args.log, read_options, &read_report);
+  for (const std::string& e : read_report.errors) {
+    // "file:line: problem": the place is the message's prefix.
+    const size_t colon = e.find(": ");
+    warnings.Add(MalformedKind(e), colon == std::string::npos ? args.log : e.substr(0, colon),
+                 colon == std::string::npos ? e : e.substr(colon + 2));
+  }
+  std::optional<World> world;
+  if (!args.world.empty()) world = io::ReadWorldFile(args.world);
+
+  // Where each message is in the file, for the warnings.
+  std::vector<int> detection_line(log.detections.size(), 0);
+  for (size_t i = 0; i < log.order.size() && i < read_report.message_lines.size(); ++i) {
+    if (log.order[i].type == RunLog::MessageType::kDetection) {
+      detection_line[log.order[i].index] = read_report.message_lines[i];
+    }
+  }
+  const auto where = [&](size_t detection) {
+    return args.log + ":" + std::to_string(detection_line[detection]);
+  };
+
+  // The target, the cameras and their intrinsics.
+  TargetModel target;
+  if (log.target.has_value()) {
+    target = *log.target;
+  } else if (world.has_value()) {
+    target = world->target;
+  } else {
+    throw InputError(args.log, 0,
+                     "no SL_TARGET declares the robot target (give the world with --world)");
+  }
+  std::vector<camnet::NetworkCamera> network;
+  std::map<std::string, std::string> intrinsics_source;
+  for (const DeclaredCamera& c : log.cameras) {
+    const CameraSpec* spec = world.has_value() ? world->FindCamera(c.id) : nullptr;
+    camnet::NetworkCamera camera;
+    camera.id = c.id;
+    if (spec != nullptr) camera.max_detection_range_m = spec->max_detection_range_m;
+    if (c.intrinsics.has_value()) {
+      camera.intrinsics = *c.intrinsics;
+      camera.intrinsics.width = c.width;
+      camera.intrinsics.height = c.height;
+      intrinsics_source[c.id] = "log";
+    } else if (spec != nullptr) {
+      camera.intrinsics = spec->intrinsics;
+      intrinsics_source[c.id] = "world";
+    } else {
+      intrinsics_source[c.id] = "none";
+      warnings.Add("no_intrinsics", args.log,
+                   "camera '" + c.id +
+                       "' has no intrinsics (SL_CAMERA without them and no --world camera); its "
+                       "detections are skipped (intrinsics from images: not built yet)");
+      continue;
+    }
+    network.push_back(camera);
+  }
+
+  // Noise models: the command line, the simulator's PARAMs, the world, defaults.
+  camnet::CameraNetworkEkfOptions options;
+  options.gate_probability = args.gate_probability;
+  std::string pixel_source = "default", odometry_source = "default";
+  if (args.pixel_noise_px > 0.0) {
+    options.pixel_noise_stddev_px = args.pixel_noise_px;
+    pixel_source = "command line";
+  } else if (const auto v = NumericParam(log, "sim_pixel_noise_px"); v && *v > 0.0) {
+    options.pixel_noise_stddev_px = *v;
+    pixel_source = "log PARAM sim_pixel_noise_px";
+  } else if (world.has_value()) {
+    options.pixel_noise_stddev_px = world->pixel_noise_stddev_px;
+    pixel_source = "world";
+  } else {
+    warnings.Add("assumed_noise", args.log,
+                 "pixel noise not given (--pixel-noise, PARAM sim_pixel_noise_px or --world); "
+                 "assuming " +
+                     io::FormatShort(options.pixel_noise_stddev_px) + " px");
+  }
+  std::array<std::optional<double>, 4> alphas;
+  bool all_alphas = true;
+  for (size_t i = 0; i < 4; ++i) {
+    alphas[i] = NumericParam(log, "sim_odometry_alpha" + std::to_string(i + 1));
+    all_alphas = all_alphas && alphas[i].has_value() && *alphas[i] >= 0.0;
+  }
+  if (all_alphas) {
+    for (size_t i = 0; i < 4; ++i) options.odometry_noise.alphas[i] = *alphas[i];
+    odometry_source = "log PARAM sim_odometry_alpha1..4";
+  } else if (world.has_value()) {
+    options.odometry_noise = world->odometry_noise;
+    odometry_source = "world";
+  } else {
+    warnings.Add("assumed_noise", args.log,
+                 "odometry noise not given (PARAM sim_odometry_alpha1..4 or --world); assuming "
+                 "the default alphas");
+  }
+  if (const auto v = NumericParam(log, "sim_max_view_angle_deg"); v && *v > 0.0 && *v <= 180.0) {
+    options.max_view_angle_rad = *v / kRadToDeg;
+  } else if (world.has_value()) {
+    options.max_view_angle_rad = world->max_view_angle_rad;
+  }
+
+  camnet::CameraNetworkEkf ekf(options, target, network, camnet::InitialPoseOfRunLog(log));
+  double robot_nees_sum = 0.0;
+  int robot_nees_count = 0;
+  const camnet::RunLogFilterReport filtered = camnet::FilterRunLog(
+      log, &ekf, [&](const TruePose& truth, const camnet::CameraNetworkEkf& f) {
+        robot_nees_sum += f.RobotNees(truth.pose_map_robot);
+        ++robot_nees_count;
+      });
+
+  // Per camera: detections used and skipped; warnings for what was skipped.
+  std::map<std::string, int> skipped, deferred;
+  std::set<std::string> known;
+  for (const camnet::NetworkCamera& c : network) known.insert(c.id);
+  for (const camnet::DetectionGroup& g : filtered.groups) {
+    const camnet::UpdateReport& r = g.report;
+    for (const camnet::TagRejection& t : r.rejected_tags) {
+      ++skipped[g.camera_id];
+      warnings.Add(camnet::OutcomeName(t.reason), where(g.detections[t.tag_index]),
+                   "camera '" + g.camera_id + "': " + t.message);
+    }
+    switch (r.outcome) {
+      case camnet::DetectionOutcome::kUpdated:
+      case camnet::DetectionOutcome::kInitialized:
+        break;
+      case camnet::DetectionOutcome::kInitializationDeferred:
+        // Normal while a camera has only seen the target head-on: not a warning.
+        deferred[g.camera_id] += static_cast<int>(g.detections.size());
+        break;
+      case camnet::DetectionOutcome::kUnknownCamera:
+        // A declared camera without intrinsics (warned about once above).
+        skipped[g.camera_id] += static_cast<int>(g.detections.size());
+        break;
+      default:
+        if (r.rejected_tags.size() < g.detections.size()) {
+          skipped[g.camera_id] += static_cast<int>(g.detections.size() - r.rejected_tags.size());
+          warnings.Add(camnet::OutcomeName(r.outcome), where(g.detections.front()),
+                       "camera '" + g.camera_id + "': " + r.message);
+        }
+        break;
+    }
+  }
+  if (!log.images.empty()) {
+    warnings.Add("images_not_processed", args.log,
+                 std::to_string(log.images.size()) +
+                     " SL_IMAGE frames are not processed (the tag detector is not part of "
+                     "calibrate yet)");
+  }
+
+  // Outputs.
+  io::EnsureDirectory(args.out);
+  const std::filesystem::path out(args.out);
+  std::vector<io::CameraRecord> records;
+  nlohmann::json cameras_json = nlohmann::json::array();
+  nlohmann::json never_seen = nlohmann::json::array();
+  std::vector<double> position_errors, rotation_errors;
+  const double three_sigma_nees = camnet::ChiSquareQuantile(0.9973, 6);
+  int calibrated = 0, within_three_sigma = 0, with_truth = 0;
+  for (const DeclaredCamera& declared : log.cameras) {
+    const std::string& id = declared.id;
+    nlohmann::json j{{"id", id},
+                     {"intrinsics_source", intrinsics_source[id]},
+                     {"detections_skipped", skipped[id]},
+                     {"detections_deferred", deferred[id]}};
+    const auto net = std::find_if(network.begin(), network.end(),
+                                  [&](const camnet::NetworkCamera& c) { return c.id == id; });
+    if (net == network.end()) {
+      j["status"] = "no_intrinsics";
+      j["detections_used"] = 0;
+      cameras_json.push_back(j);
+      continue;
+    }
+    io::CameraRecord record;
+    record.camera.id = id;
+    record.camera.intrinsics = net->intrinsics;
+    record.camera.max_detection_range_m = net->max_detection_range_m;
+    if (!ekf.IsMapped(id)) {
+      record.seen = false;
+      j["status"] = "unseen";
+      j["detections_used"] = 0;
+      never_seen.push_back(id);
+      records.push_back(record);
+      cameras_json.push_back(j);
+      continue;
+    }
+    ++calibrated;
+    const Pose3 pose = ekf.camera_pose(id);
+    const camnet::Matrix6d cov = ekf.camera_covariance(id);
+    record.camera.pose_map_camera = pose;
+    record.covariance = cov;
+    record.num_detections = ekf.num_detections(id);
+    records.push_back(record);
+    j["status"] = "calibrated";
+    j["detections_used"] = record.num_detections;
+    j["T_map_camera"] = PoseJson(pose);
+    j["sigma_position_m"] = {std::sqrt(cov(0, 0)), std::sqrt(cov(1, 1)), std::sqrt(cov(2, 2))};
+    j["sigma_rotation_deg"] = {std::sqrt(cov(3, 3)) * kRadToDeg, std::sqrt(cov(4, 4)) * kRadToDeg,
+                               std::sqrt(cov(5, 5)) * kRadToDeg};
+    j["uncertainty"] = UncertaintyJson(camnet::GaussianUncertainty(cov));
+    const auto truth = log.true_camera_poses.find(id);
+    if (truth != log.true_camera_poses.end()) {
+      ++with_truth;
+      const camnet::Vector6d e = camnet::CameraPoseError(pose, truth->second);
+      const double nees = ekf.CameraNees(id, truth->second);
+      bool inside = nees <= three_sigma_nees;
+      for (int i = 0; i < 6; ++i) inside = inside && std::abs(e[i]) <= 3.0 * std::sqrt(cov(i, i));
+      within_three_sigma += inside ? 1 : 0;
+      position_errors.push_back(e.head<3>().norm());
+      rotation_errors.push_back(e.tail<3>().norm() * kRadToDeg);
+      j["truth"] = {{"position_error_m", e.head<3>().norm()},
+                    {"position_error_xyz_m", {e[0], e[1], e[2]}},
+                    {"rotation_error_deg", e.tail<3>().norm() * kRadToDeg},
+                    {"nees", nees},
+                    {"within_3_sigma", inside}};
+    }
+    cameras_json.push_back(j);
+  }
+  io::WriteCamerasYaml(records, (out / "cameras.yaml").string());
+
+  const double runtime_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  nlohmann::json report;
+  report["log"] = args.log;
+  if (world.has_value()) report["world"] = args.world;
+  report["runtime_s"] = runtime_s;
+  report["messages"] = {{"odometry", log.odometry.size()},
+                        {"detections", log.detections.size()},
+                        {"images", log.images.size()},
+                        {"true_poses", log.true_poses.size()},
+                        {"lines", read_report.lines}};
+  report["noise"] = {{"pixel_stddev_px", options.pixel_noise_stddev_px},
+                     {"pixel_source", pixel_source},
+                     {"odometry_alphas", options.odometry_noise.alphas},
+                     {"odometry_source", odometry_source},
+                     {"gate_probability", options.gate_probability}};
+  report["filter"] = {{"updates", ekf.num_updates()},
+                      {"gated", ekf.num_gated()},
+                      {"detection_groups", filtered.groups.size()}};
+  report["cameras"] = cameras_json;
+  report["cameras_calibrated"] = calibrated;
+  report["cameras_never_seen"] = never_seen;
+  report["camera_map"] = UncertaintyJson(ekf.CameraMapUncertainty());
+  const Pose2& robot = ekf.pose_map_robot();
+  report["robot"] = {{"final_pose", {robot.x, robot.y, robot.yaw}},
+                     {"uncertainty", UncertaintyJson(ekf.RobotUncertainty())}};
+  if (robot_nees_count > 0) {
+    report["robot"]["nees_mean_over_true_poses"] = robot_nees_sum / robot_nees_count;
+    report["robot"]["nees_final"] = ekf.RobotNees(log.true_poses.back().pose_map_robot);
+  }
+  if (with_truth > 0) {
+    int dof = 0;
+    const double map_nees = ekf.CameraMapNees(log.true_camera_poses, &dof);
+    report["errors_vs_truth"] = {
+        {"cameras", with_truth},
+        {"position_median_m", Median(position_errors)},
+        {"position_max_m", *std::max_element(position_errors.begin(), position_errors.end())},
+        {"rotation_median_deg", Median(rotation_errors)},
+        {"rotation_max_deg", *std::max_element(rotation_errors.begin(), rotation_errors.end())},
+        {"within_3_sigma", within_three_sigma},
+        {"camera_map_nees", map_nees},
+        {"camera_map_nees_dof", dof}};
+  }
+  report["intrinsics_from_images"] = "not built (needs frontends/calibration)";
+  report["warnings"] = warnings.ToJson();
+  io::TextWriter report_file((out / "report.json").string());
+  report_file.Write(report.dump(2) + "\n");
+  report_file.Commit();
+
+  nlohmann::json summary{
+      {"cameras_calibrated", calibrated},
+      {"cameras_never_seen", never_seen},
+      {"warnings", warnings.total()},
+      {"runtime_s", runtime_s},
+      {"files",
+       {{"cameras", (out / "cameras.yaml").string()}, {"report", (out / "report.json").string()}}}};
+  if (with_truth > 0) summary["errors_vs_truth"] = report["errors_vs_truth"];
+  std::cout << summary.dump(2) << std::endl;
+  return kExitOk;
+}
+
+}  // namespace
+
+void AddCalibrateCommand(CLI::App* app, CommandRunner* selected) {
+  auto args = std::make_shared<CalibrateArgs>();
+  CLI::App* sub = AddCommand(
+      app, "calibrate",
+      "Offline camera-network calibration from a run log (EKF over odometry and tag detections)",
+      selected, [args]() { return RunCalibrate(*args); });
+  sub->add_option("--log", args->log, "run log (CARMEN + SL_* lines)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  sub->add_option("--out", args->out, "output directory (cameras.yaml, report.json)")->required();
+  sub->add_option("--world", args->world,
+                  "world file: intrinsics of cameras the log declares without them, the target "
+                  "and noise models when the log lacks them")
+      ->check(CLI::ExistingFile);
+  sub->add_option("--pixel-noise", args->pixel_noise_px,
+                  "corner noise, px (default: the log's PARAM sim_pixel_noise_px, the world's, "
+                  "or 0.5)");
+  sub->add_option("--gate", args->gate_probability,
+                  "chi-square gate probability of the innovation test (1 = no gate)")
+      ->check(CLI::Range(1e-9, 1.0))
+      ->capture_default_str();
+  sub->add_flag("--intrinsics-from-images", args->intrinsics_from_images,
+                "estimate intrinsics from the log's images (not built yet: needs "
+                "frontends/calibration)");
+}
+
+}  // namespace sightline::cli
