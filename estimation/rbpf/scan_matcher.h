@@ -56,7 +56,7 @@ struct ScanMatcherOptions {
   int coarse_beam_step = 3;
   // Wide correlative search (see Optimize) when fewer than wide_search_trigger
   // of the beams matched after the local search; wide_search_m = 0 disables.
-  double wide_search_m = 0.0;
+  double wide_search_m = 0.4;
   double wide_search_rad = 0.35;
   double wide_search_step_m = 0.05;
   int wide_search_beam_step = 6;

@@ -9,6 +9,7 @@ build=${1:-build}; seeds=${2:-10}; shift 2 || true
 counts=("$@"); [ ${#counts[@]} -eq 0 ] && counts=(15 30 60)
 bin="$build/bin/sightline"
 results=tools/bench/results; mkdir -p "$results"
+name=${SLAM_BENCH_NAME:-slam_csail}  # output file name (without extension)
 tmp=$(mktemp -d)
 rows=()
 for n in "${counts[@]}"; do
@@ -21,9 +22,9 @@ for n in "${counts[@]}"; do
     echo "particles $n seed $s: $(/usr/bin/python3 -c "import json;e=json.load(open('$out.eval.json'));s=json.load(open('$out.summary.json'));print('%.4f m, %.2f deg, %.1f s, %.0f MiB'%(e['trans_m']['mean'],e['rot_deg']['mean'],s['filter_time_s'],s['peak_memory_mib']))")"
   done
 done
-/usr/bin/python3 - "$results" "$tmp" "${counts[*]}" "$seeds" <<'PY'
+/usr/bin/python3 - "$results" "$tmp" "${counts[*]}" "$seeds" "$name" <<'PY'
 import json, sys, os, statistics, subprocess, platform
-results, tmp, counts, seeds = sys.argv[1], sys.argv[2], sys.argv[3].split(), int(sys.argv[4])
+results, tmp, counts, seeds, name = sys.argv[1], sys.argv[2], sys.argv[3].split(), int(sys.argv[4]), sys.argv[5]
 cpu = next((l.split(':')[1].strip() for l in open('/proc/cpuinfo') if l.startswith('model name')), '?')
 commit = subprocess.run(['git', 'rev-parse', '--short', 'HEAD'], capture_output=True, text=True).stdout.strip()
 out = {"machine": {"cores": os.cpu_count(), "cpu": cpu}, "commit": commit,
@@ -48,8 +49,8 @@ for n in counts:
             m["filter_time_s"], m["scans_per_second"], m["peak_memory_mib"], m["resamplings"]))
     md.append("| **%s** | all | mean %.4f, worst %.4f | | | | | | |" % (n, statistics.mean(trans), max(trans)))
 md += ["", "References: GMapping 0.049 ± 0.049 m (Kümmerle et al. 2009); raw odometry 1.681 m."]
-json.dump(out, open(os.path.join(results, "slam_csail.json"), "w"), indent=2)
-open(os.path.join(results, "slam_csail.md"), "w").write("\n".join(md) + "\n")
+json.dump(out, open(os.path.join(results, name + ".json"), "w"), indent=2)
+open(os.path.join(results, name + ".md"), "w").write("\n".join(md) + "\n")
 print("\n".join(md))
 PY
 rm -rf "$tmp"
