@@ -67,6 +67,24 @@ inline bool Project(const CameraIntrinsics& k, const Eigen::Vector3d& p_camera,
   return ProjectRadTan(params.data(), p_camera.data(), uv->data());
 }
 
+// Inverts the radial-tangential distortion of ProjectRadTan by fixed-point
+// iteration (as OpenCV's undistortPoints does): normalized distorted
+// coordinates in, normalized undistorted coordinates (x/z, y/z) out.
+inline Eigen::Vector2d UndistortNormalized(const CameraIntrinsics& k,
+                                           const Eigen::Vector2d& distorted, int iterations = 50) {
+  const auto& d = k.distortion;
+  Eigen::Vector2d p = distorted;
+  for (int i = 0; i < iterations; ++i) {
+    const double x = p.x(), y = p.y();
+    const double r2 = x * x + y * y;
+    const double radial = 1.0 + r2 * (d[0] + r2 * (d[1] + r2 * d[4]));
+    const double dx = 2.0 * d[2] * x * y + d[3] * (r2 + 2.0 * x * x);
+    const double dy = d[2] * (r2 + 2.0 * y * y) + 2.0 * d[3] * x * y;
+    p = Eigen::Vector2d((distorted.x() - dx) / radial, (distorted.y() - dy) / radial);
+  }
+  return p;
+}
+
 }  // namespace sightline
 
 #endif  // SIGHTLINE_ESTIMATION_GEOMETRY_CAMERA_MODEL_H_

@@ -63,23 +63,6 @@ std::string Point(const Eigen::Vector2d& p) {
   return buf;
 }
 
-// Inverts the radial-tangential distortion of camera_model.h by fixed-point
-// iteration (as OpenCV's undistortPoints does): normalized distorted
-// coordinates in, normalized undistorted coordinates out.
-Eigen::Vector2d Undistort(const CameraIntrinsics& k, const Eigen::Vector2d& distorted) {
-  const auto& d = k.distortion;
-  Eigen::Vector2d p = distorted;
-  for (int i = 0; i < 50; ++i) {
-    const double x = p.x(), y = p.y();
-    const double r2 = x * x + y * y;
-    const double radial = 1.0 + r2 * (d[0] + r2 * (d[1] + r2 * d[4]));
-    const double dx = 2.0 * d[2] * x * y + d[3] * (r2 + 2.0 * x * x);
-    const double dy = d[2] * (r2 + 2.0 * y * y) + 2.0 * d[3] * x * y;
-    p = Eigen::Vector2d((distorted.x() - dx) / radial, (distorted.y() - dy) / radial);
-  }
-  return p;
-}
-
 // The bounding box (min x, min y, max x, max y) of the undistorted
 // normalized coordinates of the image border. A point whose undistorted
 // coordinates lie outside it cannot be in the image, even when the
@@ -94,7 +77,8 @@ Eigen::Vector4d UndistortedExtent(const CameraIntrinsics& k) {
       std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity(),
       -std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity());
   auto add = [&](double u, double v) {
-    const Eigen::Vector2d n = Undistort(k, Eigen::Vector2d((u - k.cx) / k.fx, (v - k.cy) / k.fy));
+    const Eigen::Vector2d n =
+        UndistortNormalized(k, Eigen::Vector2d((u - k.cx) / k.fx, (v - k.cy) / k.fy));
     box[0] = std::min(box[0], n.x());
     box[1] = std::min(box[1], n.y());
     box[2] = std::max(box[2], n.x());
