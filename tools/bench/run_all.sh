@@ -43,3 +43,5 @@ PY
   } >> "$md"
 done
 cat "$md"
+# Pose-graph benchmarks against SE-Sync / g2o (tools/bench/results/posegraph.md).
+tools/bench/bench_posegraph.sh "$build"
