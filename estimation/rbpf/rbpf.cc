@@ -119,9 +119,8 @@ UpdateReport RbpfMapper::AddScan(const LaserScan& scan) {
     Pose2 new_pose;
     if (match.success && laplace) {
       const Eigen::Matrix3d& prior_info = motion_information;
-      const MapEstimate est =
-          matcher_.MapRefine(p.map, prepared, match.pose, predicted, prior_info,
-                             options_.proposal_information_scale);
+      const MapEstimate est = matcher_.MapRefine(p.map, prepared, match.pose, predicted, prior_info,
+                                                 options_.proposal_information_scale);
       const Eigen::LLT<Eigen::Matrix3d> info_llt(est.information);
       const double ll = matcher_.Evaluate(p.map, prepared, est.pose).log_likelihood;
       if (info_llt.info() == Eigen::Success) {

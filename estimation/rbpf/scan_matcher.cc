@@ -23,11 +23,10 @@ bool ScanMatcherOptions::IsValid(std::string* why) const {
     return fail("yaw_search_rad must be >= 0 and yaw_search_step_rad > 0");
   }
   if (coarse_beam_step < 1) return fail("coarse_beam_step must be >= 1");
-  if (!(wide_search_m >= 0) || (wide_search_m > 0 && (!(wide_search_step_m > 0) ||
-                                                      !(wide_search_rad >= 0) ||
-                                                      !(yaw_search_step_rad > 0) ||
-                                                      wide_search_beam_step < 1 ||
-                                                      wide_search_m / wide_search_step_m > 50))) {
+  if (!(wide_search_m >= 0) ||
+      (wide_search_m > 0 &&
+       (!(wide_search_step_m > 0) || !(wide_search_rad >= 0) || !(wide_search_yaw_step_rad > 0) ||
+        wide_search_beam_step < 1 || wide_search_m / wide_search_step_m > 50))) {
     return fail("wide search: range >= 0, step > 0, at most 50 steps, beam step >= 1");
   }
   if (!(wide_search_trigger >= 0 && wide_search_trigger <= 1)) {
@@ -309,17 +308,28 @@ MatchResult ScanMatcher::Optimize(const grid::OccupancyGrid& map, const Prepared
   // the wide search finds shifted poses that fit as well, and the prior
   // keeps the local one; after an odometry glitch hundreds of beams match
   // that did not, which outweighs the prior by far.
+  // The trigger counts only beams whose end point falls in a cell the map
+  // knows: in new territory most beams end in unknown space, which is no
+  // sign of a bad pose.
+  auto known_end_points = [&](const Pose2& x) {
+    int known = 0;
+    for (size_t i = 0; i < scan.size(); ++i) {
+      if (map.IsKnown(map.WorldToCell(x * scan.end_points_robot[i]))) ++known;
+    }
+    return known;
+  };
   if (options_.wide_search_m > 0.0 &&
-      r.evaluation.matched < options_.wide_search_trigger * static_cast<double>(scan.size())) {
+      r.evaluation.matched < options_.wide_search_trigger * static_cast<double>(scan.size()) &&
+      r.evaluation.matched < options_.wide_search_trigger * known_end_points(r.pose)) {
     const size_t stride = static_cast<size_t>(std::max(1, options_.wide_search_beam_step));
     const double step_m = options_.wide_search_step_m;
     const int nxy = static_cast<int>(std::ceil(options_.wide_search_m / step_m));
     const int nyaw =
-        static_cast<int>(std::ceil(options_.wide_search_rad / options_.yaw_search_step_rad));
+        static_cast<int>(std::ceil(options_.wide_search_rad / options_.wide_search_yaw_step_rad));
     double best_score = -1.0;
     Pose2 best_pose = initial;
     for (int ia = -nyaw; ia <= nyaw; ++ia) {
-      const double yaw = initial.yaw + ia * options_.yaw_search_step_rad;
+      const double yaw = initial.yaw + ia * options_.wide_search_yaw_step_rad;
       for (int ix = -nxy; ix <= nxy; ++ix) {
         for (int iy = -nxy; iy <= nxy; ++iy) {
           const Pose2 q(initial.x + ix * step_m, initial.y + iy * step_m, yaw);
@@ -340,14 +350,14 @@ MatchResult ScanMatcher::Optimize(const grid::OccupancyGrid& map, const Prepared
     ++r.evaluations;
     auto log_prior = [&](const Pose2& x) {
       if (prior_information == nullptr) return 0.0;
-      const Eigen::Vector3d d(x.x - initial.x, x.y - initial.y, NormalizeAngle(x.yaw - initial.yaw));
+      const Eigen::Vector3d d(x.x - initial.x, x.y - initial.y,
+                              NormalizeAngle(x.yaw - initial.yaw));
       return -0.5 * d.dot(*prior_information * d);
     };
-    const bool better =
-        prior_information != nullptr
-            ? wide.evaluation.log_likelihood + log_prior(wide.pose) >
-                  r.evaluation.log_likelihood + log_prior(r.pose)
-            : wide.evaluation.score > r.evaluation.score;
+    const bool better = prior_information != nullptr
+                            ? wide.evaluation.log_likelihood + log_prior(wide.pose) >
+                                  r.evaluation.log_likelihood + log_prior(r.pose)
+                            : wide.evaluation.score > r.evaluation.score;
     if (better) {
       r.pose = wide.pose;
       r.evaluation = wide.evaluation;
@@ -375,7 +385,8 @@ MapEstimate ScanMatcher::MapRefine(const grid::OccupancyGrid& map, const Prepare
   MapEstimate out;
   out.pose = initial;
   const int k = options_.kernel_cells;
-  const double inv_var = information_scale / (options_.likelihood_sigma_m * options_.likelihood_sigma_m);
+  const double inv_var =
+      information_scale / (options_.likelihood_sigma_m * options_.likelihood_sigma_m);
   // Robust weights: the score's Gaussian kernel (an EM step on the score, as
   // in Refine), so beams that match far away count little.
   const double inv_kernel = 1.0 / (2.0 * options_.score_sigma_m * options_.score_sigma_m);
@@ -412,7 +423,8 @@ MapEstimate ScanMatcher::MapRefine(const grid::OccupancyGrid& map, const Prepare
         g += w * j.transpose() * e;
       }
     }
-    Eigen::Vector3d ep(x.x - prior_mean.x, x.y - prior_mean.y, NormalizeAngle(x.yaw - prior_mean.yaw));
+    Eigen::Vector3d ep(x.x - prior_mean.x, x.y - prior_mean.y,
+                       NormalizeAngle(x.yaw - prior_mean.yaw));
     const Eigen::Matrix3d a = h + prior_information;
     const Eigen::Vector3d b = g + prior_information * ep;
     out.matched = matched;

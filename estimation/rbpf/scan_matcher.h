@@ -55,10 +55,12 @@ struct ScanMatcherOptions {
   double yaw_search_step_rad = 0.025;
   int coarse_beam_step = 3;
   // Wide correlative search (see Optimize) when fewer than wide_search_trigger
-  // of the beams matched after the local search; wide_search_m = 0 disables.
+  // of the beams, and of the beams ending in known cells, matched after the
+  // local search; wide_search_m = 0 disables.
   double wide_search_m = 0.4;
   double wide_search_rad = 0.35;
-  double wide_search_step_m = 0.05;
+  double wide_search_step_m = 0.05;         // the score kernel's sigma too
+  double wide_search_yaw_step_rad = 0.025;  // the hill climbing refines both
   int wide_search_beam_step = 6;
   double wide_search_trigger = 0.5;
   // A match counts as successful when this fraction of the used beams

@@ -205,6 +205,9 @@ void AddSlamCommand(CLI::App* app, CommandRunner* selected) {
   sub->add_option("--motion-alphas", o.motion_alphas,
                   "odometry noise alpha1..alpha4 (Probabilistic Robotics Table 5.6)")
       ->capture_default_str();
+  sub->add_option("--wide-search", o.matcher.wide_search_m,
+                  "re-localization search radius when a match fails, m (0 disables)")
+      ->capture_default_str();
   sub->add_option("--proposal-range", o.proposal_linear_range_m,
                   "improved proposal: +- range of the sampled poses around the match, m")
       ->capture_default_str();
