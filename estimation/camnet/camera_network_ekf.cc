@@ -31,6 +31,96 @@ double LargestStddev(const Eigen::Matrix3d& c) {
 
 void Symmetrize(Eigen::MatrixXd* p) { *p = 0.5 * (*p + p->transpose()).eval(); }
 
+// Invariant errors (camera_network_ekf.h): conversions to the conventional
+// perturbations to first order, retractions and exact errors.
+// Robot: (dx, dy, dyaw) = M xi, since R(phi) p + rho ~ p + phi (-y, x) + rho.
+Eigen::Matrix3d RobotInvariantToAdditive(const Pose2& r) {
+  Eigen::Matrix3d m = Eigen::Matrix3d::Identity();
+  m(0, 2) = -r.y;
+  m(1, 2) = r.x;
+  return m;
+}
+Eigen::Matrix3d RobotAdditiveToInvariant(const Pose2& r) {
+  Eigen::Matrix3d m = Eigen::Matrix3d::Identity();
+  m(0, 2) = r.y;
+  m(1, 2) = -r.x;
+  return m;
+}
+// Camera: (dp, dtheta_right) = C xi: Exp(theta) t + rho ~ t + rho - [t]x theta
+// and Exp(theta) R = R Exp(R^T theta).
+Matrix6d CameraInvariantToRight(const Pose3& c) {
+  Matrix6d m = Matrix6d::Zero();
+  m.topLeftCorner<3, 3>().setIdentity();
+  m.topRightCorner<3, 3>() = -Skew(c.translation());
+  m.bottomRightCorner<3, 3>() = c.linear().transpose();
+  return m;
+}
+Matrix6d CameraRightToInvariant(const Pose3& c) {
+  Matrix6d m = Matrix6d::Zero();
+  m.topLeftCorner<3, 3>().setIdentity();
+  m.topRightCorner<3, 3>() = Skew(c.translation()) * c.linear();
+  m.bottomRightCorner<3, 3>() = c.linear();
+  return m;
+}
+// The robot's error seen as a camera's: the planar rigid motion in R^6.
+Eigen::Matrix<double, 6, 3> RobotToCameraEmbedding() {
+  Eigen::Matrix<double, 6, 3> e = Eigen::Matrix<double, 6, 3>::Zero();
+  e(0, 0) = 1.0;
+  e(1, 1) = 1.0;
+  e(5, 2) = 1.0;
+  return e;
+}
+Pose2 RetractRobot(const Pose2& r, const Eigen::Vector3d& xi) {
+  const double c = std::cos(xi(2)), s = std::sin(xi(2));
+  return Pose2(c * r.x - s * r.y + xi(0), s * r.x + c * r.y + xi(1), r.yaw + xi(2));
+}
+Pose3 RetractCamera(const Pose3& pose, const Vector6d& xi) {
+  const Eigen::Matrix3d rotation = ExpSO3(xi.tail<3>());
+  Pose3 out = Pose3::Identity();
+  out.linear() = Orthonormalize(rotation * pose.linear());
+  out.translation() = rotation * pose.translation() + xi.head<3>();
+  return out;
+}
+// xi with truth = Retract(estimate, xi).
+Eigen::Vector3d RobotInvariantError(const Pose2& estimate, const Pose2& truth) {
+  const double phi = NormalizeAngle(truth.yaw - estimate.yaw);
+  const double c = std::cos(phi), s = std::sin(phi);
+  return Eigen::Vector3d(truth.x - (c * estimate.x - s * estimate.y),
+                         truth.y - (s * estimate.x + c * estimate.y), phi);
+}
+Vector6d CameraInvariantError(const Pose3& estimate, const Pose3& truth) {
+  Vector6d xi;
+  xi.tail<3>() = LogSO3(truth.linear() * estimate.linear().transpose());
+  xi.head<3>() = truth.translation() - ExpSO3(xi.tail<3>()) * estimate.translation();
+  return xi;
+}
+// Poses relative to the centre of the rigid motions (see Recentre).
+Pose2 Rel(const Pose2& r, const Eigen::Vector2d& c) {
+  return Pose2(r.x - c.x(), r.y - c.y(), r.yaw);
+}
+Pose2 Abs(const Pose2& r, const Eigen::Vector2d& c) {
+  return Pose2(r.x + c.x(), r.y + c.y(), r.yaw);
+}
+Pose3 Rel(const Pose3& p, const Eigen::Vector2d& c) {
+  Pose3 out = p;
+  out.translation().head<2>() -= c;
+  return out;
+}
+Pose3 Abs(const Pose3& p, const Eigen::Vector2d& c) {
+  Pose3 out = p;
+  out.translation().head<2>() += c;
+  return out;
+}
+// PredictCorners with the Jacobians over the invariant errors.
+bool InvariantCorners(const Pose2& robot, const Pose3& camera, const Eigen::Vector2d& centre,
+                      const CameraIntrinsics& k, const std::vector<Eigen::Vector3d>& points_robot,
+                      Eigen::VectorXd* h, Eigen::MatrixXd* h_robot, Eigen::MatrixXd* h_camera) {
+  if (!PredictCorners(robot, camera, k, points_robot, h, h_robot, h_camera)) return false;
+  *h_robot = (*h_robot * RobotInvariantToAdditive(Rel(robot, centre))).eval();
+  *h_camera = (*h_camera * CameraInvariantToRight(Rel(camera, centre))).eval();
+  return true;
+}
+
 }  // namespace
 
 const char* OutcomeName(DetectionOutcome outcome) {
@@ -106,7 +196,7 @@ CameraNetworkEkf::CameraNetworkEkf(const CameraNetworkEkfOptions& options,
                                    const TargetModel& target,
                                    const std::vector<NetworkCamera>& cameras,
                                    const Pose2& initial_pose_map_robot)
-    : robot_(initial_pose_map_robot) {
+    : robot_(initial_pose_map_robot), centre_(initial_pose_map_robot.translation()) {
   std::string why;
   if (!options.IsValid(&why)) throw InputError("camera-network EKF options: " + why);
   if (target.tags.empty()) throw InputError("camera-network EKF: the target has no tags");
@@ -138,9 +228,11 @@ CameraNetworkEkf::CameraNetworkEkf(const CameraNetworkEkfOptions& options,
   config_ = std::move(config);
   slot_of_.assign(cameras.size(), -1);
   pending_.resize(cameras.size());
-  covariance_ = Eigen::MatrixXd::Zero(kRobotDim, kRobotDim);
-  covariance_.diagonal() << std::pow(options.initial_robot_stddev_m, 2),
+  Eigen::Matrix3d prior = Eigen::Matrix3d::Zero();
+  prior.diagonal() << std::pow(options.initial_robot_stddev_m, 2),
       std::pow(options.initial_robot_stddev_m, 2), std::pow(options.initial_robot_stddev_rad, 2);
+  const Eigen::Matrix3d a = RobotAdditiveToInvariant(initial_pose_map_robot);
+  covariance_ = a * prior * a.transpose();
 }
 
 void CameraNetworkEkf::SetOcclusionMap(std::shared_ptr<const OccupancyMap> map) {
@@ -152,18 +244,58 @@ void CameraNetworkEkf::SetOcclusionMap(std::shared_ptr<const OccupancyMap> map) 
 // ---------------------------------------------------------------- prediction
 
 void CameraNetworkEkf::Predict(const Pose2& odom_from, const Pose2& odom_to) {
-  const rbpf::OdometryMotionModel model(config_->options.odometry_noise.alphas);
-  const Pose2 increment = Between(odom_from, odom_to);
-  // x' = x (+) u: F = d x' / d x, the increment rotated into the map frame.
-  const Eigen::Vector2d step_map = robot_.rotation() * increment.translation();
-  Eigen::Matrix3d f = Eigen::Matrix3d::Identity();
-  f(0, 2) = -step_map.y();
-  f(1, 2) = step_map.x();
-  const Eigen::Matrix3d q = model.PredictionCovariance(robot_, odom_from, odom_to);
-  robot_ = robot_ * increment;
-  covariance_.topRows<kRobotDim>() = f * covariance_.topRows<kRobotDim>();
-  covariance_.leftCols<kRobotDim>() = covariance_.leftCols<kRobotDim>() * f.transpose();
-  covariance_.topLeftCorner<kRobotDim, kRobotDim>() += q;
+  // Q over the additive error of the predicted pose (exact 'from'): the
+  // linearized Table 5.5 model, J diag(var(rot1), var(trans), var(rot2)) J^T,
+  // J = d pose / d (rot1, trans, rot2), as motion_model.h's
+  // PredictionCovariance but without its floors (1 mm, 0.05 deg per
+  // increment, there for the particle filter's densities): summed over the
+  // thousands of increments of a run they would swamp a centimetre-accurate
+  // trajectory given as the motion input, and the simulator draws no such
+  // noise.
+  const auto& alphas = config_->options.odometry_noise.alphas;
+  const rbpf::OdometryIncrement u = rbpf::Decompose(odom_from, odom_to);
+  const double r1 = u.rot1 * u.rot1, t2 = u.trans * u.trans, r2 = u.rot2 * u.rot2;
+  const double min_variance = config_->options.min_increment_variance;
+  const Eigen::Vector3d variances(std::max(min_variance, alphas[0] * r1 + alphas[1] * t2),
+                                  std::max(min_variance, alphas[2] * t2 + alphas[3] * (r1 + r2)),
+                                  std::max(min_variance, alphas[0] * r2 + alphas[1] * t2));
+  const double heading = robot_.yaw + u.rot1;
+  Eigen::Matrix3d j;
+  j << -u.trans * std::sin(heading), std::cos(heading), 0.0,  //
+      u.trans * std::cos(heading), std::sin(heading), 0.0,    //
+      1.0, 0.0, 1.0;
+  const Eigen::Matrix3d q = j * variances.asDiagonal() * j.transpose();
+  robot_ = robot_ * Between(odom_from, odom_to);
+  // truth_k = G(xi) est_k and truth_k+1 = truth_k * u = G(xi) est_k+1 up to
+  // the increment's noise: F = I; the noise maps into invariant coordinates
+  // at the new pose.
+  const Eigen::Matrix3d a = RobotAdditiveToInvariant(Rel(robot_, centre_));
+  covariance_.topLeftCorner<kRobotDim, kRobotDim>() += a * q * a.transpose();
+  Recentre(robot_.translation());
+}
+
+// The rigid motions G(xi) turn about a centre c: p -> R (p - c) + c + rho.
+// Far from c a small turn moves points by metres and the first-order algebra
+// of the errors degrades, so c follows the robot; moving it by d changes the
+// coordinates linearly, rho' = rho + (R - I) d ~ rho + theta x d.
+void CameraNetworkEkf::Recentre(const Eigen::Vector2d& centre) {
+  const Eigen::Vector2d d = centre - centre_;
+  centre_ = centre;
+  if (d.squaredNorm() == 0.0) return;
+  const int n = state_dim();
+  Eigen::MatrixXd t = Eigen::MatrixXd::Identity(n, n);
+  const auto robot_block = [&](int o) {
+    t(o, o + 2) = -d.y();
+    t(o + 1, o + 2) = d.x();
+  };
+  robot_block(0);
+  for (const auto& views : pending_) {
+    for (const PendingView& v : views) robot_block(v.clone_offset);
+  }
+  const Eigen::Vector3d d3(d.x(), d.y(), 0.0);
+  for (const MappedCamera& c : mapped_) t.block<3, 3>(c.offset, c.offset + 3) = -Skew(d3);
+  covariance_ = t * covariance_ * t.transpose();
+  Symmetrize(&covariance_);
 }
 
 // ------------------------------------------------------------------- update
@@ -275,7 +407,9 @@ UpdateReport CameraNetworkEkf::Update(const std::string& camera_id,
   for (; iterations < options.max_iterations; ++iterations) {
     Eigen::VectorXd h;
     Eigen::MatrixXd h_robot, h_camera;
-    if (!PredictCorners(robot_i, camera_i, k, m.points_robot, &h, &h_robot, &h_camera)) {
+    const bool ok =
+        InvariantCorners(robot_i, camera_i, centre_, k, m.points_robot, &h, &h_robot, &h_camera);
+    if (!ok) {
       if (iterations == 0) {
         report.outcome = DetectionOutcome::kGated;
         report.message = "the target is behind the estimated camera";
@@ -314,8 +448,9 @@ UpdateReport CameraNetworkEkf::Update(const std::string& camera_id,
     const Eigen::VectorXd next = gain * innovation;
     const double change = (next - delta).norm();
     delta = next;
-    robot_i = Pose2(robot0.x + delta(0), robot0.y + delta(1), robot0.yaw + delta(2));
-    camera_i = RetractCameraPose(camera0, delta.segment<kCameraDim>(mapped.offset));
+    robot_i = Abs(RetractRobot(Rel(robot0, centre_), delta.head<kRobotDim>()), centre_);
+    camera_i = Abs(RetractCamera(Rel(camera0, centre_), delta.segment<kCameraDim>(mapped.offset)),
+                   centre_);
     if (change < options.iteration_tolerance) {
       ++iterations;
       break;
@@ -326,14 +461,16 @@ UpdateReport CameraNetworkEkf::Update(const std::string& camera_id,
   robot_ = robot_i;
   for (std::vector<PendingView>& views : pending_) {
     for (PendingView& v : views) {
-      v.pose_map_robot =
-          Pose2::FromVector(v.pose_map_robot.vector() + delta.segment<kRobotDim>(v.clone_offset));
+      v.pose_map_robot = Abs(
+          RetractRobot(Rel(v.pose_map_robot, centre_), delta.segment<kRobotDim>(v.clone_offset)),
+          centre_);
     }
   }
   for (MappedCamera& c : mapped_) {
-    c.pose_map_camera =
-        &c == &mapped ? camera_i
-                      : RetractCameraPose(c.pose_map_camera, delta.segment<kCameraDim>(c.offset));
+    c.pose_map_camera = &c == &mapped ? camera_i
+                                      : Abs(RetractCamera(Rel(c.pose_map_camera, centre_),
+                                                          delta.segment<kCameraDim>(c.offset)),
+                                            centre_);
   }
   JosephUpdate(h_full, gain, variance);
   ++mapped.detections;
@@ -389,19 +526,16 @@ UpdateReport CameraNetworkEkf::Initialize(int network_index, const Measurement& 
                      std::to_string(position_sd) + " m, " + std::to_string(rotation_sd) + " rad)";
     return report;
   }
-  // T_map_camera = T_map_robot * T_robot_camera and its Jacobians (header).
+  // T_map_camera = T_map_robot * T_robot_camera. In invariant errors the
+  // robot's error is the camera's (the same rigid motion of the map), and
+  // the PnP error (right perturbation in the robot frame) maps through
+  // (dp, dtheta) = (R_map_robot dp_robot, dtheta).
   const Pose3 map_robot = Pose3FromPose2(robot_);
-  const Pose3 robot_camera = pnp.pose_frame_camera;
-  const Pose3 map_camera = map_robot * robot_camera;
-  const Eigen::Vector3d t_rotated = map_robot.linear() * robot_camera.translation();
-  Eigen::Matrix<double, 6, 3> g_robot = Eigen::Matrix<double, 6, 3>::Zero();
-  g_robot(0, 0) = 1.0;
-  g_robot(1, 1) = 1.0;
-  g_robot(0, 2) = -t_rotated.y();
-  g_robot(1, 2) = t_rotated.x();
-  g_robot.block<3, 1>(3, 2) = map_camera.linear().transpose() * Eigen::Vector3d::UnitZ();
+  const Pose3 map_camera = map_robot * pnp.pose_frame_camera;
+  const Eigen::Matrix<double, 6, 3> g_robot = RobotToCameraEmbedding();
   Matrix6d g_measurement = Matrix6d::Identity();
   g_measurement.topLeftCorner<3, 3>() = map_robot.linear();
+  g_measurement = (CameraRightToInvariant(Rel(map_camera, centre_)) * g_measurement).eval();
 
   const Eigen::MatrixXd cross = g_robot * covariance_.topRows<kRobotDim>();  // 6 x n
   AppendCamera(network_index, map_camera,
@@ -535,7 +669,10 @@ UpdateReport CameraNetworkEkf::InitializeFromViews(int network_index) {
   // dc = sum_k A_k dr_k + noise, A_k = -M^-1 H_ck^T H_rk, M^-1 = cov / sigma^2.
   const double variance =
       config.options.pixel_noise_stddev_px * config.options.pixel_noise_stddev_px;
+  // In conventional coordinates (PredictCorners' Jacobians, the solver's
+  // covariance), then into invariant ones.
   const Matrix6d m_inverse = pnp.covariance / variance;
+  const Matrix6d to_invariant = CameraRightToInvariant(Rel(pnp.pose_frame_camera, centre_));
   std::vector<Eigen::Matrix<double, 6, 3>> a;
   for (const PendingView& v : views) {
     Eigen::VectorXd h;
@@ -544,18 +681,20 @@ UpdateReport CameraNetworkEkf::InitializeFromViews(int network_index) {
                         v.m.points_robot, &h, &h_robot, &h_camera)) {
       return report;
     }
-    a.push_back(-m_inverse * h_camera.transpose() * h_robot);
+    a.push_back(to_invariant * (-m_inverse * h_camera.transpose() * h_robot) *
+                RobotInvariantToAdditive(Rel(v.pose_map_robot, centre_)));
   }
   const int n = state_dim();
   Eigen::MatrixXd cross = Eigen::MatrixXd::Zero(kCameraDim, n);
   for (size_t k = 0; k < views.size(); ++k) {
     cross += a[k] * covariance_.middleRows<kRobotDim>(views[k].clone_offset);
   }
-  Matrix6d p_cc = pnp.covariance;
+  Matrix6d p_cc = to_invariant * pnp.covariance * to_invariant.transpose();
   for (size_t k = 0; k < views.size(); ++k) {
     p_cc += cross.middleCols<kRobotDim>(views[k].clone_offset) * a[k].transpose();
   }
-  AppendCamera(network_index, pnp.pose_frame_camera, p_cc, cross, static_cast<int>(views.size()));
+  const int num_views = static_cast<int>(views.size());
+  AppendCamera(network_index, pnp.pose_frame_camera, p_cc, cross, num_views);
   DropPendingViews(network_index);
   report.outcome = DetectionOutcome::kInitialized;
   report.tags_used = 1;
@@ -607,7 +746,13 @@ Pose3 CameraNetworkEkf::camera_pose(const std::string& camera_id) const {
 Matrix6d CameraNetworkEkf::camera_covariance(const std::string& camera_id) const {
   const MappedCamera* c = FindMapped(camera_id);
   assert(c != nullptr);
-  return covariance_.block<kCameraDim, kCameraDim>(c->offset, c->offset);
+  const Matrix6d m = CameraInvariantToRight(Rel(c->pose_map_camera, centre_));
+  return m * covariance_.block<kCameraDim, kCameraDim>(c->offset, c->offset) * m.transpose();
+}
+
+Eigen::Matrix3d CameraNetworkEkf::robot_covariance() const {
+  const Eigen::Matrix3d m = RobotInvariantToAdditive(Rel(robot_, centre_));
+  return m * covariance_.topLeftCorner<kRobotDim, kRobotDim>() * m.transpose();
 }
 
 int CameraNetworkEkf::num_detections(const std::string& camera_id) const {
@@ -625,6 +770,12 @@ Uncertainty CameraNetworkEkf::CameraMapUncertainty() const {
 }
 
 double CameraNetworkEkf::RobotNees(const Pose2& truth_map_robot) const {
+  const Eigen::Vector3d e =
+      RobotInvariantError(Rel(robot_, centre_), Rel(truth_map_robot, centre_));
+  return e.dot(covariance_.topLeftCorner<kRobotDim, kRobotDim>().ldlt().solve(e));
+}
+
+double CameraNetworkEkf::RobotNeesAdditive(const Pose2& truth_map_robot) const {
   const Eigen::Vector3d e(truth_map_robot.x - robot_.x, truth_map_robot.y - robot_.y,
                           NormalizeAngle(truth_map_robot.yaw - robot_.yaw));
   return e.dot(robot_covariance().ldlt().solve(e));
@@ -632,6 +783,15 @@ double CameraNetworkEkf::RobotNees(const Pose2& truth_map_robot) const {
 
 double CameraNetworkEkf::CameraNees(const std::string& camera_id,
                                     const Pose3& truth_map_camera) const {
+  const MappedCamera* c = FindMapped(camera_id);
+  assert(c != nullptr);
+  const Vector6d e =
+      CameraInvariantError(Rel(c->pose_map_camera, centre_), Rel(truth_map_camera, centre_));
+  return e.dot(covariance_.block<kCameraDim, kCameraDim>(c->offset, c->offset).ldlt().solve(e));
+}
+
+double CameraNetworkEkf::CameraNeesRight(const std::string& camera_id,
+                                         const Pose3& truth_map_camera) const {
   const Vector6d e = CameraPoseError(camera_pose(camera_id), truth_map_camera);
   return e.dot(camera_covariance(camera_id).ldlt().solve(e));
 }
@@ -643,7 +803,8 @@ double CameraNetworkEkf::CameraMapNees(const std::map<std::string, Pose3>& truth
     const auto it = truth.find(config_->cameras[static_cast<size_t>(c.network_index)].id);
     if (it == truth.end()) continue;
     offsets.push_back(c.offset);
-    errors.push_back(CameraPoseError(c.pose_map_camera, it->second));
+    errors.push_back(
+        CameraInvariantError(Rel(c.pose_map_camera, centre_), Rel(it->second, centre_)));
   }
   const int m = static_cast<int>(offsets.size()) * kCameraDim;
   if (dof != nullptr) *dof = m;
@@ -752,8 +913,8 @@ void CameraNetworkEkf::IntegratePredictedObservations(const PlannedPath& path, R
         const NetworkCamera& camera = config_->cameras[static_cast<size_t>(mapped.network_index)];
         Eigen::VectorXd h;
         Eigen::MatrixXd h_robot, h_camera;
-        if (!PredictCorners(robot_, mapped.pose_map_camera, camera.intrinsics, m.points_robot, &h,
-                            &h_robot, &h_camera)) {
+        if (!InvariantCorners(robot_, mapped.pose_map_camera, centre_, camera.intrinsics,
+                              m.points_robot, &h, &h_robot, &h_camera)) {
           continue;
         }
         const int dim = static_cast<int>(h.size());

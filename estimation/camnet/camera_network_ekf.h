@@ -2,15 +2,43 @@
 // Meger & Dudek 2006): one extended Kalman filter over the robot's planar
 // pose and the 6-DoF pose of every camera that has seen the robot's target.
 //
-// State and perturbations (the covariance is over these):
-//   robot   (x, y, yaw) in the map frame, additive: x = x_hat + dx, ...
-//   camera  T_map_camera = (R, t): t = t_hat + dp, R = R_hat Exp(dtheta), the
-//           right perturbation of corner_model.h (cameras.yaml's convention)
+// State and perturbations. The filter's covariance (covariance()) is over
+// invariant (left, map-frame) errors: every state is moved by a rigid motion
+// of the map, truth = G(xi) * estimate, G(xi): p -> Exp(theta) (p - c) + c +
+// rho, turning about a centre c that follows the robot (Recentre in the .cc;
+// below, positions are relative to c),
+//   robot   xi = (rho_x, rho_y, phi): yaw = yaw_hat + phi,
+//           (x, y) = R(phi) (x_hat, y_hat) + rho
+//   camera  xi = (rho, theta) in R^6: R = Exp(theta) R_hat,
+//           t = Exp(theta) t_hat + rho
 // laid out as [robot (3) | camera 1 (6) | camera 2 (6) | ...] in the order the
-// cameras were first seen.
+// cameras were first seen. (The accessors robot_covariance() and
+// camera_covariance() convert to the conventional perturbations: robot
+// additive (dx, dy, dyaw); camera t = t_hat + dp, R = R_hat Exp(dtheta), the
+// right perturbation of corner_model.h and cameras.yaml.)
+//
+// Why invariant errors (the invariant EKF of Barrau & Bonnabel 2017, applied
+// to SLAM in Barrau & Bonnabel 2015, "An EKF-SLAM algorithm with consistency
+// properties"): the detections are blind to moving the robot and every camera
+// by one rigid motion of the map (an unobservable direction the start prior
+// only weakly pins), and in these coordinates that direction is the same
+// constant vector (xi_robot = xi_camera) whatever the estimate, so the
+// Jacobians of every update annihilate it exactly. With additive errors it
+// depends on the estimate, each update relinearizes somewhere slightly
+// different, and the filter gains spurious heading information (Huang,
+// Mourikis & Roumeliotis 2008): measured on the hospital world (heading sigma
+// ~0.1 rad when the first camera is met, 0.5 px corners) robot NEES 45 and
+// camera NEES 100 per dof over 30 runs. First-estimates Jacobians (Huang et
+// al.) fixed the robot NEES but not the cameras': with a 0.1 rad common
+// heading error, additive errors of two cameras 8 m apart are curved by
+// 0.1^2 / 2 * 8 m = 4 cm against centimetre relative precision; invariant
+// errors are exactly common, without curvature.
 //
 // Prediction: every odometry increment through the odometry motion model of
 // the simulator (Probabilistic Robotics Sec. 5.4, estimation/rbpf/motion_model.h).
+// With invariant errors the noise-free propagation leaves the error
+// unchanged (F = I); the increment's noise enters as Q mapped into map-frame
+// invariant coordinates.
 //
 // Update: the tag corners' pixels themselves, z = pi(T_map_camera^-1 *
 // T_map_robot * p_robot_corner) + n, n ~ N(0, sigma^2 I). Corners rather than
@@ -55,6 +83,9 @@ struct CameraNetworkEkfOptions {
   double pixel_noise_stddev_px = 0.5;
   // Odometry noise per increment (robot_model.h OdometryNoise).
   OdometryNoise odometry_noise;
+  // Floor of each of the three increment variances (rad^2 / m^2), so that a
+  // standing robot keeps a proper density.
+  double min_increment_variance = 1e-12;
   // The prior of the start pose, which defines the map frame.
   double initial_robot_stddev_m = 1e-3;
   double initial_robot_stddev_rad = 1e-3;
@@ -96,7 +127,11 @@ struct CameraNetworkEkfOptions {
   // function theorem at the solution, dc = -M^-1 sum_k H_ck^T H_rk dr_k +
   // M^-1 sum_k H_ck^T dz_k, M = sum_k H_ck^T H_ck; then the clones are
   // marginalized out (their rows and columns dropped).
-  int min_initialization_views = 4;
+  // 8: with 4 views 0.2 m apart a camera far down a corridor that sees one
+  // tag was added with a biased pose and, behind an accurate trajectory,
+  // every later detection was gated (measured on the demo drive: cam10, 192
+  // of its 214 detections).
+  int min_initialization_views = 8;
   int max_initialization_views = 12;
   double view_spacing_m = 0.2;
   double view_spacing_rad = 0.1;
@@ -189,7 +224,9 @@ class CameraNetworkEkf : public Belief {
   UpdateReport Update(const std::string& camera_id, const std::vector<TagObservation>& tags);
 
   const Pose2& pose_map_robot() const { return robot_; }
-  Eigen::Matrix3d robot_covariance() const { return covariance_.topLeftCorner<3, 3>(); }
+  // Over the additive (dx, dy, dyaw).
+  Eigen::Matrix3d robot_covariance() const;
+  // Over the invariant errors (top of this file).
   const Eigen::MatrixXd& covariance() const { return covariance_; }
   // Robot, cameras and the robot-pose clones of cameras waiting to be added.
   int state_dim() const { return static_cast<int>(covariance_.rows()); }
@@ -198,7 +235,8 @@ class CameraNetworkEkf : public Belief {
   bool IsMapped(const std::string& camera_id) const;
   // Ids of the cameras in the state, in the order they were added.
   std::vector<std::string> MappedCameraIds() const;
-  // For a mapped camera (asserted).
+  // For a mapped camera (asserted). The covariance is over the right
+  // perturbation (dp, dtheta) of corner_model.h, as cameras.yaml stores it.
   Pose3 camera_pose(const std::string& camera_id) const;
   Matrix6d camera_covariance(const std::string& camera_id) const;
   // Detection groups used for a camera (its initialization included).
@@ -208,11 +246,17 @@ class CameraNetworkEkf : public Belief {
   Uncertainty CameraMapUncertainty() const;
 
   // Normalized estimation error squared e^T P^-1 e (Bar-Shalom et al. 2001,
-  // Eq. 5.4.2-1) against ground truth.
+  // Eq. 5.4.2-1) against ground truth, with e the filter's own (invariant)
+  // error, log of truth * estimate^-1.
   double RobotNees(const Pose2& truth_map_robot) const;
   double CameraNees(const std::string& camera_id, const Pose3& truth_map_camera) const;
   // Joint NEES of every mapped camera found in 'truth' (and its dof).
   double CameraMapNees(const std::map<std::string, Pose3>& truth, int* dof) const;
+  // The same with the conventional errors and covariances (robot additive,
+  // camera right perturbation): equal to first order; they differ by the
+  // curvature of those coordinates (see the top of this file).
+  double RobotNeesAdditive(const Pose2& truth_map_robot) const;
+  double CameraNeesRight(const std::string& camera_id, const Pose3& truth_map_camera) const;
 
   int num_updates() const { return num_updates_; }
   int num_gated() const { return num_gated_; }
@@ -260,6 +304,7 @@ class CameraNetworkEkf : public Belief {
   };
 
   const MappedCamera* FindMapped(const std::string& camera_id) const;
+  void Recentre(const Eigen::Vector2d& centre);
   // Adds the view to the camera's pending views (cloning the robot pose) and
   // tries the multi-view initialization.
   UpdateReport AddPendingView(int network_index, const Measurement& m, UpdateReport deferred);
@@ -281,6 +326,7 @@ class CameraNetworkEkf : public Belief {
 
   std::shared_ptr<const Config> config_;  // shared by clones (copied on write)
   Pose2 robot_;
+  Eigen::Vector2d centre_;  // of the rigid motions of the invariant errors
   std::vector<MappedCamera> mapped_;
   std::vector<int> slot_of_;                       // network index -> index into mapped_, or -1
   std::vector<std::vector<PendingView>> pending_;  // by network index

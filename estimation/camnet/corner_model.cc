@@ -86,18 +86,8 @@ Vector6d CameraPoseError(const Pose3& estimate, const Pose3& truth) {
 }
 
 Eigen::Vector2d UndistortPixel(const CameraIntrinsics& k, const Eigen::Vector2d& uv) {
-  const Eigen::Vector2d distorted((uv.x() - k.cx) / k.fx, (uv.y() - k.cy) / k.fy);
-  const auto& d = k.distortion;
-  Eigen::Vector2d p = distorted;
-  for (int i = 0; i < 30; ++i) {
-    const double x = p.x(), y = p.y();
-    const double r2 = x * x + y * y;
-    const double radial = 1.0 + r2 * (d[0] + r2 * (d[1] + r2 * d[4]));
-    const double dx = 2.0 * d[2] * x * y + d[3] * (r2 + 2.0 * x * x);
-    const double dy = d[2] * (r2 + 2.0 * y * y) + 2.0 * d[3] * x * y;
-    p = Eigen::Vector2d((distorted.x() - dx) / radial, (distorted.y() - dy) / radial);
-  }
-  return p;
+  return UndistortNormalized(k, Eigen::Vector2d((uv.x() - k.cx) / k.fx, (uv.y() - k.cy) / k.fy),
+                             30);
 }
 
 bool CornersDegenerate(const std::array<Eigen::Vector2d, 4>& corners_px, double min_spread_px,

@@ -1,9 +1,43 @@
 #include "estimation/camnet/run_log_filter.h"
 
+#include <algorithm>
+
+#include "estimation/geometry/error.h"
+
 namespace sightline::camnet {
 
 Pose2 InitialPoseOfRunLog(const RunLog& log) {
   return log.odometry.empty() ? Pose2() : log.odometry.front().pose_odom_robot;
+}
+
+int ReplaceOdometryWithTrajectory(const std::vector<std::pair<double, Pose2>>& trajectory,
+                                  RunLog* log) {
+  if (trajectory.empty()) throw InputError("trajectory: no poses");
+  for (size_t i = 1; i < trajectory.size(); ++i) {
+    if (trajectory[i].first < trajectory[i - 1].first) {
+      throw InputError("trajectory: time goes backwards at pose " + std::to_string(i + 1));
+    }
+  }
+  int outside = 0;
+  for (OdometryReading& odom : log->odometry) {
+    const double t = odom.time_s;
+    const auto after = std::lower_bound(
+        trajectory.begin(), trajectory.end(), t,
+        [](const std::pair<double, Pose2>& p, double time) { return p.first < time; });
+    if (after == trajectory.begin() || after == trajectory.end()) {
+      const bool exact = after != trajectory.end() && after->first == t;
+      if (!exact) ++outside;
+      odom.pose_odom_robot =
+          after == trajectory.end() ? trajectory.back().second : trajectory.front().second;
+      continue;
+    }
+    const auto& [t1, p1] = *after;
+    const auto& [t0, p0] = *(after - 1);
+    const double f = t1 > t0 ? (t - t0) / (t1 - t0) : 1.0;
+    odom.pose_odom_robot = Pose2(p0.x + f * (p1.x - p0.x), p0.y + f * (p1.y - p0.y),
+                                 NormalizeAngle(p0.yaw + f * NormalizeAngle(p1.yaw - p0.yaw)));
+  }
+  return outside;
 }
 
 RunLogFilterReport FilterRunLog(

@@ -200,5 +200,36 @@ TEST_F(CalibrateCliTest, CommandLineErrorsAndThePlannedImageHook) {
   EXPECT_NE(bad.err.find("empty.log"), std::string::npos) << bad.err;
 }
 
+// --trajectory: the run's true trajectory (run.truth.tum, what `simulate`
+// writes) stands in for the laser SLAM's trajectory.tum; with it as the
+// motion input the seen cameras come out at centimetres instead of the
+// decimetres of this world's wheel odometry. (Running `sightline slam` first
+// would make this test much slower; tests/estimation/camnet checks the
+// filter with a noisy trajectory.)
+TEST_F(CalibrateCliTest, UsesAGivenTrajectoryAsTheMotionInput) {
+  const std::string out = Dir() + "/calib_trajectory";
+  const Result r =
+      Sightline({"calibrate", "--log", Log(), "--out", out, "--trajectory",
+                 Dir() + "/run.truth.tum", "--trajectory-alphas", "1e-5", "1e-7", "1e-4", "1e-6"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto summary = nlohmann::json::parse(r.out);
+  EXPECT_GE(summary["cameras_calibrated"].get<int>(), 2);
+  EXPECT_EQ(summary["warnings"], 0) << r.out;
+  const auto report = ReadJson(out + "/report.json");
+  EXPECT_NE(report["noise"]["motion_source"].get<std::string>().find("trajectory"),
+            std::string::npos);
+  EXPECT_EQ(report["noise"]["odometry_source"], "--trajectory-alphas");
+  for (const auto& c : report["cameras"]) {
+    if (c["status"] != "calibrated") continue;
+    EXPECT_LT(c["truth"]["position_error_m"].get<double>(), 0.1) << c.dump();
+    EXPECT_LT(c["truth"]["rotation_error_deg"].get<double>(), 1.0) << c.dump();
+  }
+  // A trajectory that does not exist is a command-line error.
+  EXPECT_EQ(
+      Sightline({"calibrate", "--log", Log(), "--out", out, "--trajectory", Dir() + "/missing.tum"})
+          .code,
+      2);
+}
+
 }  // namespace
 }  // namespace sightline::cli

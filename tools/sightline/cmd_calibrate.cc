@@ -12,6 +12,18 @@
 // degenerate corner set, a detection outside the innovation gate: each is
 // skipped with a counted warning and the rest of the log is used.
 //
+// Motion input: the log's ODOM messages with the odometry noise of the log's
+// PARAMs or the world, or, with --trajectory TUM, the relative motions of
+// that trajectory of the same run (the laser SLAM's trajectory.tum is
+// centimetre-accurate where wheel odometry drifts by metres, and the
+// cameras' absolute accuracy can be no better than the robot's): its poses
+// are interpolated to the ODOM time stamps (so the detections stay aligned
+// with the motion) and predicted with the odometry model of --trajectory-alphas
+// (Table 5.6 per ODOM increment; the default, 1e-5 1e-7 1e-4 1e-6, is a
+// translation sigma of 1 % of each increment and rotation sigmas of 0.18 deg
+// per rad turned and 0.018 deg per metre driven, the size of random walk the
+// accuracy test of tests/estimation/camnet/consistency_test.cc simulates).
+//
 // Intrinsics come from the log's SL_CAMERA lines, else from --world. Their
 // estimation from images (SL_IMAGE / SL_DETECTION image paths) needs the
 // intrinsic calibration of frontends/calibration and is not wired in yet:
@@ -33,6 +45,7 @@
 #include "frontends/io/cameras_yaml.h"
 #include "frontends/io/carmen.h"
 #include "frontends/io/text_io.h"
+#include "frontends/io/tum.h"
 #include "frontends/io/world_file.h"
 #include "tools/sightline/command.h"
 
@@ -51,6 +64,9 @@ struct CalibrateArgs {
   double pixel_noise_px = 0.0;  // 0: from the log's PARAMs or the world
   double gate_probability = 0.9999;
   bool intrinsics_from_images = false;
+  // Motion input other than the log's odometry (see the top of this file).
+  std::string trajectory;
+  std::vector<double> trajectory_alphas{1e-5, 1e-7, 1e-4, 1e-6};
 };
 
 class Warnings {
@@ -127,7 +143,7 @@ int RunCalibrate(const CalibrateArgs& args) {
   io::CarmenReadOptions read_options;
   read_options.skip_malformed_lines = true;
   io::CarmenReadReport read_report;
-  const RunLog log = io::ReadCarmenLog(args.log, read_options, &read_report);
+  RunLog log = io::ReadCarmenLog(args.log, read_options, &read_report);
   for (const std::string& e : read_report.errors) {
     // "file:line: problem": the place is the message's prefix.
     const size_t colon = e.find(": ");
@@ -219,6 +235,25 @@ int RunCalibrate(const CalibrateArgs& args) {
     warnings.Add("assumed_noise", args.log,
                  "odometry noise not given (PARAM sim_odometry_alpha1..4 or --world); assuming "
                  "the default alphas");
+  }
+  std::string motion_source = "odometry";
+  if (!args.trajectory.empty()) {
+    // The trajectory's relative motions replace the odometry's, with the
+    // trajectory's own noise model.
+    std::vector<std::pair<double, Pose2>> trajectory;
+    for (const io::StampedPose2& p : io::ReadTumTrajectory2d(args.trajectory)) {
+      trajectory.emplace_back(p.time_s, p.pose);
+    }
+    const int outside = camnet::ReplaceOdometryWithTrajectory(trajectory, &log);
+    if (outside > 0) {
+      warnings.Add("outside_trajectory", args.trajectory,
+                   std::to_string(outside) +
+                       " ODOM messages lie outside the trajectory's time span; the robot is held "
+                       "at the trajectory's first / last pose there");
+    }
+    for (size_t i = 0; i < 4; ++i) options.odometry_noise.alphas[i] = args.trajectory_alphas[i];
+    odometry_source = "--trajectory-alphas";
+    motion_source = "trajectory " + args.trajectory;
   }
   if (const auto v = NumericParam(log, "sim_max_view_angle_deg"); v && *v > 0.0 && *v <= 180.0) {
     options.max_view_angle_rad = *v / kRadToDeg;
@@ -359,6 +394,7 @@ int RunCalibrate(const CalibrateArgs& args) {
                      {"pixel_source", pixel_source},
                      {"odometry_alphas", options.odometry_noise.alphas},
                      {"odometry_source", odometry_source},
+                     {"motion_source", motion_source},
                      {"gate_probability", options.gate_probability}};
   report["filter"] = {{"updates", ekf.num_updates()},
                       {"gated", ekf.num_gated()},
@@ -427,6 +463,16 @@ void AddCalibrateCommand(CLI::App* app, CommandRunner* selected) {
   sub->add_option("--gate", args->gate_probability,
                   "chi-square gate probability of the innovation test (1 = no gate)")
       ->check(CLI::Range(1e-9, 1.0))
+      ->capture_default_str();
+  sub->add_option("--trajectory", args->trajectory,
+                  "TUM trajectory of the same run (e.g. trajectory.tum of `sightline slam`): its "
+                  "relative motions, interpolated to the ODOM time stamps, replace the odometry")
+      ->check(CLI::ExistingFile);
+  sub->add_option("--trajectory-alphas", args->trajectory_alphas,
+                  "noise of the --trajectory's motions: the 4 alphas of the odometry model "
+                  "(Probabilistic Robotics Table 5.6) per ODOM increment")
+      ->expected(4)
+      ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   sub->add_flag("--intrinsics-from-images", args->intrinsics_from_images,
                 "estimate intrinsics from the log's images (not built yet: needs "

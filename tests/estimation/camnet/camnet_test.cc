@@ -359,7 +359,9 @@ TEST(CameraNetworkEkfTest, OdometryGrowsTheRobotCovarianceAndCarriesTheCrossTerm
   }
   EXPECT_NEAR(ekf.pose_map_robot().x, odom.x, 1e-12);
   EXPECT_GT(ekf.RobotUncertainty().trace, robot_before);
-  EXPECT_EQ(ekf.camera_covariance("wall"), camera_before);  // prediction leaves cameras alone
+  // Prediction leaves cameras alone (up to the rounding of the recentring of
+  // the invariant errors, camera_network_ekf.cc Recentre).
+  EXPECT_LT((ekf.camera_covariance("wall") - camera_before).cwiseAbs().maxCoeff(), 1e-12);
   // The covariance stays symmetric positive definite.
   const Eigen::MatrixXd& p = ekf.covariance();
   EXPECT_LT((p - p.transpose()).cwiseAbs().maxCoeff(), 1e-15);

@@ -152,7 +152,7 @@ TEST(RbpfMapper, TrajectoryEntropyDropsWhenTheLoopIsClosed) {
   EXPECT_LT(after_return, blind_end - 0.5);
   // Not asserted: the position error. Along this featureless corridor the
   // scan matcher has no prior and slides (1.4 m here, dead reckoning 1.0 m);
-  // see the RBPF notes in README.md.
+  // see "Known limitations" in README.md.
 }
 
 TEST(RbpfMapper, RejectsBadInput) {
