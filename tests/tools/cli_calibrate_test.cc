@@ -8,31 +8,16 @@
 #include <sstream>
 
 #include "frontends/io/cameras_yaml.h"
+#include "tests/support/cli_runner.h"
 #include "tests/support/test_support.h"
 #include "tools/sightline/command.h"
 
 namespace sightline::cli {
 namespace {
 
-struct Result {
-  int code;
-  std::string out;
-  std::string err;
-};
-
+using Result = testing::CliResult;
 // Runs the tool with stdout and stderr captured.
-Result Sightline(std::vector<std::string> args) {
-  args.insert(args.begin(), "sightline");
-  std::vector<char*> argv;
-  for (std::string& a : args) argv.push_back(a.data());
-  std::ostringstream out, err;
-  std::streambuf* old_out = std::cout.rdbuf(out.rdbuf());
-  std::streambuf* old_err = std::cerr.rdbuf(err.rdbuf());
-  const int code = RunSightline(static_cast<int>(argv.size()), argv.data());
-  std::cout.rdbuf(old_out);
-  std::cerr.rdbuf(old_err);
-  return {code, out.str(), err.str()};
-}
+Result Sightline(std::vector<std::string> args) { return testing::RunCli(std::move(args)); }
 
 std::vector<std::string> ReadLines(const std::string& path) {
   std::ifstream in(path);

@@ -33,19 +33,24 @@ class ScanMatcherTest : public ::testing::Test {
     s.pose_odom_laser = pose * w.laser.pose_robot_laser;
     return s;
   }
+  // The map of three scans 0.3 m apart along the first corridor.
+  grid::OccupancyGrid StartAreaMap() {
+    grid::OccupancyGrid map{grid::GridOptions{}};
+    for (double dx : {0.0, 0.3, 0.6}) {
+      const Pose2 p = world_.start_pose_map_robot * Pose2(dx, 0.0, 0.0);
+      const LaserScan s = ScanAt(p);
+      map.IntegrateScan(s.ranges_m, s.angle_min_rad, s.angle_increment_rad, s.max_range_m,
+                        p * s.pose_robot_laser());
+    }
+    return map;
+  }
   World world_;
   uint64_t seed_ = 0;
 };
 
 TEST_F(ScanMatcherTest, RecoversThePoseFromAPerturbedStart) {
-  grid::OccupancyGrid map{grid::GridOptions{}};
+  const grid::OccupancyGrid map = StartAreaMap();
   const Pose2 p0 = world_.start_pose_map_robot;
-  for (double dx : {0.0, 0.3, 0.6}) {
-    const Pose2 p = p0 * Pose2(dx, 0.0, 0.0);
-    const LaserScan s = ScanAt(p);
-    map.IntegrateScan(s.ranges_m, s.angle_min_rad, s.angle_increment_rad, s.max_range_m,
-                      p * s.pose_robot_laser());
-  }
   const ScanMatcher matcher{ScanMatcherOptions{}};
   const Pose2 truth = p0 * Pose2(0.45, 0.05, 0.03);
   const PreparedScan scan = matcher.Prepare(ScanAt(truth), map.resolution_m());
@@ -64,14 +69,8 @@ TEST_F(ScanMatcherTest, WideSearchRecoversFromAnOdometryJump) {
   // 40 cm and 0.3 rad off, as after the MIT CSAIL log's odometry stalls: the
   // local search alone stays in a wrong basin, the triggered correlative
   // search finds the pose.
-  grid::OccupancyGrid map{grid::GridOptions{}};
+  const grid::OccupancyGrid map = StartAreaMap();
   const Pose2 p0 = world_.start_pose_map_robot;
-  for (double dx : {0.0, 0.3, 0.6}) {
-    const Pose2 p = p0 * Pose2(dx, 0.0, 0.0);
-    const LaserScan s = ScanAt(p);
-    map.IntegrateScan(s.ranges_m, s.angle_min_rad, s.angle_increment_rad, s.max_range_m,
-                      p * s.pose_robot_laser());
-  }
   const Pose2 truth = p0 * Pose2(0.45, 0.05, 0.03);
   const Pose2 start = truth * Pose2(-0.3, 0.3, -0.3);
   ScanMatcherOptions local_only;
@@ -93,14 +92,8 @@ TEST_F(ScanMatcherTest, WideSearchRecoversFromAnOdometryJump) {
 }
 
 TEST_F(ScanMatcherTest, MapRefineConvergesAndReportsTheInformation) {
-  grid::OccupancyGrid map{grid::GridOptions{}};
+  const grid::OccupancyGrid map = StartAreaMap();
   const Pose2 p0 = world_.start_pose_map_robot;
-  for (double dx : {0.0, 0.3, 0.6}) {
-    const Pose2 p = p0 * Pose2(dx, 0.0, 0.0);
-    const LaserScan s = ScanAt(p);
-    map.IntegrateScan(s.ranges_m, s.angle_min_rad, s.angle_increment_rad, s.max_range_m,
-                      p * s.pose_robot_laser());
-  }
   const ScanMatcher matcher{ScanMatcherOptions{}};
   const Pose2 truth = p0 * Pose2(0.45, 0.05, 0.03);
   const PreparedScan scan = matcher.Prepare(ScanAt(truth), map.resolution_m());
