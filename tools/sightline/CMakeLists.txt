@@ -13,7 +13,11 @@ sightline_add_library(cli
     cmd_detect.cc
     cmd_intrinsics.cc
     cmd_posegraph.cc
-    cmd_planned.cc
-  DEPS sightline::io sightline::eval sightline::sim sightline::rbpf sightline::camnet sightline::apriltag_frontend sightline::calibration sightline::smoother yaml-cpp CLI11::CLI11 nlohmann_json::nlohmann_json)
+    cmd_crosscheck.cc
+    cmd_explore.cc
+    cmd_report.cc
+  DEPS sightline::io sightline::eval sightline::sim sightline::rbpf sightline::camnet sightline::apriltag_frontend sightline::calibration sightline::smoother yaml-cpp CLI11::CLI11 nlohmann_json::nlohmann_json
+       $<TARGET_NAME_IF_EXISTS:sightline_planning> $<TARGET_NAME_IF_EXISTS:sightline_graph_exploration>
+       $<TARGET_NAME_IF_EXISTS:sightline_exploration>)
 add_executable(sightline main.cc)
 target_link_libraries(sightline PRIVATE sightline::cli)

@@ -30,7 +30,9 @@ int RunSightline(int argc, char** argv) {
   AddDetectCommand(&app, &selected);
   AddIntrinsicsCommand(&app, &selected);
   AddPosegraphCommand(&app, &selected);
-  AddPlannedCommands(&app, &selected);
+  AddCrosscheckCommand(&app, &selected);
+  AddExploreCommand(&app, &selected);
+  AddReportCommand(&app, &selected);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

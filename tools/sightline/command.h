@@ -34,8 +34,9 @@ void AddCalibrateCommand(CLI::App* app, CommandRunner* selected);
 void AddDetectCommand(CLI::App* app, CommandRunner* selected);
 void AddIntrinsicsCommand(CLI::App* app, CommandRunner* selected);
 void AddPosegraphCommand(CLI::App* app, CommandRunner* selected);
-// Subcommands later issues fill in; they answer "not built yet" (exit 3).
-void AddPlannedCommands(CLI::App* app, CommandRunner* selected);
+void AddCrosscheckCommand(CLI::App* app, CommandRunner* selected);
+void AddExploreCommand(CLI::App* app, CommandRunner* selected);
+void AddReportCommand(CLI::App* app, CommandRunner* selected);
 
 // Builds the whole tool; main() and the CLI tests call it.
 int RunSightline(int argc, char** argv);
