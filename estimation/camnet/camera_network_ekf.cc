@@ -166,7 +166,7 @@ bool CameraNetworkEkfOptions::IsValid(std::string* why) const {
     return fail("corner_outside_tolerance_px must be >= 0");
   if (!(min_corner_spread_px >= 0.0)) return fail("min_corner_spread_px must be >= 0");
   if (!positive(predicted_step_m) || !positive(predicted_step_rad) ||
-      !positive(predicted_detection_spacing_m)) {
+      !positive(predicted_detection_spacing_m) || !positive(predicted_update_spacing_m)) {
     return fail("the predicted step and detection spacing must be > 0");
   }
   if (!(max_view_angle_rad > 0.0 && max_view_angle_rad <= M_PI)) {
@@ -826,7 +826,10 @@ double CameraNetworkEkf::CameraMapNees(const std::map<std::string, Pose3>& truth
 
 // Over robot and cameras: the pose clones of waiting cameras are bookkeeping.
 double CameraNetworkEkf::Entropy() const {
-  const std::vector<int> idx = FilterIndices(true);
+  const bool joint =
+      config_->options.belief_entropy == CameraNetworkEkfOptions::BeliefEntropy::kJoint;
+  const std::vector<int> idx = FilterIndices(joint);
+  if (idx.empty()) return 0.0;
   return GaussianUncertainty(covariance_(idx, idx)).entropy_nats;
 }
 
@@ -883,7 +886,10 @@ CameraNetworkEkf::Measurement CameraNetworkEkf::PredictedMeasurement(const Mappe
 void CameraNetworkEkf::IntegratePredictedObservations(const PlannedPath& path, Rng& /*rng*/) {
   if (path.poses_map_robot.empty()) return;
   const CameraNetworkEkfOptions& options = config_->options;
-  const double variance = options.pixel_noise_stddev_px * options.pixel_noise_stddev_px;
+  const double spacing =
+      std::max(options.predicted_update_spacing_m, options.predicted_detection_spacing_m);
+  const double variance = options.pixel_noise_stddev_px * options.pixel_noise_stddev_px *
+                          options.predicted_detection_spacing_m / spacing;
   robot_ = path.poses_map_robot.front();
   double since_detection_m = 0.0;
   for (size_t i = 1; i < path.poses_map_robot.size(); ++i) {
@@ -905,7 +911,7 @@ void CameraNetworkEkf::IntegratePredictedObservations(const PlannedPath& path, R
       robot_ = next;
       since_detection_m += (next.translation() - previous.translation()).norm();
       previous = next;
-      if (since_detection_m < options.predicted_detection_spacing_m) continue;
+      if (since_detection_m < spacing) continue;
       since_detection_m = 0.0;
       for (const MappedCamera& mapped : mapped_) {
         const Measurement m = PredictedMeasurement(mapped, robot_);

@@ -146,8 +146,24 @@ struct CameraNetworkEkfOptions {
   double predicted_step_m = 0.05;
   double predicted_step_rad = 0.1;
   double predicted_detection_spacing_m = 0.05;
+  // The predicted detections are fused in batches: one update every
+  // predicted_update_spacing_m with the pixel variance divided by the number
+  // of detections it stands for (for a linear Gaussian model, k updates with
+  // variance s^2 carry the information of one with s^2 / k), 2x cheaper than
+  // one update per detection at the defaults (a few percent more gain than
+  // single updates, which see fresh odometry noise between detections; 14%
+  // at 0.2 m: camnet_test BeliefPredictsGainOnlyWherePathsCrossACameraView).
+  double predicted_update_spacing_m = 0.1;
   double max_view_angle_rad = 75.0 * M_PI / 180.0;
   double min_tag_size_px = 12.0;
+
+  // What Entropy() (the Belief interface) measures: the joint entropy of
+  // robot and cameras, or that of the camera map alone. Exploration uses the
+  // camera map: the RBPF's trajectory entropy already carries the robot's
+  // pose uncertainty (Stachniss et al. 2005, Eq. 11), so adding the EKF's
+  // robot block would count it twice.
+  enum class BeliefEntropy { kJoint, kCameraMap };
+  BeliefEntropy belief_entropy = BeliefEntropy::kJoint;
 
   bool IsValid(std::string* why) const;
 };
@@ -261,7 +277,8 @@ class CameraNetworkEkf : public Belief {
   int num_updates() const { return num_updates_; }
   int num_gated() const { return num_gated_; }
 
-  // Belief: the joint entropy of robot and cameras, nats.
+  // Belief: the joint entropy of robot and cameras, or of the camera map
+  // alone (options().belief_entropy), nats; 0 for an empty camera map.
   std::string Name() const override { return "camera_network_ekf"; }
   double Entropy() const override;
   std::unique_ptr<Belief> Clone() const override;

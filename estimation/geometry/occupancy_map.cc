@@ -27,15 +27,18 @@ bool OccupancyMap::IsFreeAt(const Eigen::Vector2d& p, int free_percent) const {
   return IsFree(geometry_.WorldToCell(p), free_percent);
 }
 
-double OccupancyMap::CastRay(const Eigen::Vector2d& from, double direction_rad,
-                             double max_range_m) const {
+double OccupancyMap::CastRay(const Eigen::Vector2d& from, double direction_rad, double max_range_m,
+                             bool unknown_blocks) const {
   const Eigen::Vector2d dir(std::cos(direction_rad), std::sin(direction_rad));
   const Eigen::Vector2d to = from + max_range_m * dir;
   double range = max_range_m;
   const double res = geometry_.resolution_m;
   TraverseSegment(geometry_, from, to, [&](const CellIndex& c) {
-    if (!geometry_.Contains(c)) return true;  // keep going: the ray may re-enter
-    if (!IsOccupied(c)) return true;
+    if (!geometry_.Contains(c)) {
+      if (!unknown_blocks) return true;  // keep going: the ray may re-enter
+    } else if (!IsOccupied(c) && !(unknown_blocks && at(c) == kUnknown)) {
+      return true;
+    }
     // Exact entry distance of the ray into the cell's square (slab method).
     const Eigen::Vector2d lo = geometry_.origin_m + res * Eigen::Vector2d(c.x, c.y);
     const Eigen::Vector2d hi = lo + Eigen::Vector2d(res, res);

@@ -109,8 +109,11 @@ class OccupancyMap {
 
   // Distance from 'from' along 'direction_rad' to the first occupied cell,
   // capped at 'max_range_m' (returned when nothing is hit, or the ray leaves
-  // the map). Unknown cells are transparent here.
-  double CastRay(const Eigen::Vector2d& from, double direction_rad, double max_range_m) const;
+  // the map). Unknown cells are transparent unless 'unknown_blocks': then
+  // unknown cells and the map's edge stop the ray like walls (a floor plan's
+  // grey is solid building or outside, where a laser sees nothing).
+  double CastRay(const Eigen::Vector2d& from, double direction_rad, double max_range_m,
+                 bool unknown_blocks = false) const;
   // True when no occupied cell lies on the segment (end cells included).
   bool LineOfSight(const Eigen::Vector2d& a, const Eigen::Vector2d& b) const;
 

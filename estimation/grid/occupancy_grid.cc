@@ -120,7 +120,10 @@ class OccupancyGrid::Writer {
         hit_(grid->options_.log_odds_hit),
         min_(grid->options_.log_odds_min),
         max_(grid->options_.log_odds_max) {}
-  ~Writer() { grid_.information_nats_m2_ += information_delta_; }
+  ~Writer() {
+    grid_.information_nats_m2_ += information_delta_;
+    grid_.known_cells_ += known_cells_;
+  }
   Writer(const Writer&) = delete;
   Writer& operator=(const Writer&) = delete;
 
@@ -183,6 +186,7 @@ class OccupancyGrid::Writer {
         tile->information += change;
         information += change;
       }
+      known_cells_ += cell.observations == 0;
       cell.observations += cell.observations != kSaturated;
       const bool x_step = e < 0.0;
       e += x_step ? ady : -adx;
@@ -224,6 +228,7 @@ class OccupancyGrid::Writer {
   void Update(Cell& cell, float delta) {
     const float old = cell.log_odds;
     const float updated = std::clamp(old + delta, min_, max_);
+    known_cells_ += cell.observations == 0;
     cell.observations += cell.observations != kSaturated;
     if (updated == old) return;
     const double change = table_(updated) - table_(old);
@@ -238,6 +243,7 @@ class OccupancyGrid::Writer {
   Tile* tile_ = nullptr;
   int tile_x_ = 0, tile_y_ = 0;
   double information_delta_ = 0.0;
+  size_t known_cells_ = 0;  // cells this writer observed for the first time
 };
 
 bool GridOptions::IsValid(std::string* why) const {

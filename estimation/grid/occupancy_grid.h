@@ -143,6 +143,9 @@ class OccupancyGrid {
   // Stachniss et al. 2005, Eq. 12, area-weighted (see the file comment).
   double Entropy() const;
   double Information() const { return information_nats_m2_; }
+  // Cells observed at least once, and their area.
+  size_t NumKnownCells() const { return known_cells_; }
+  double KnownAreaM2() const { return static_cast<double>(known_cells_) * cell_area_m2_; }
   static double BinaryEntropy(double p);  // nats
 
   // Known-cell bounding box (empty grid: an empty box).
@@ -198,6 +201,7 @@ class OccupancyGrid {
   CellIndex known_min_, known_max_;  // valid when has_known_
   bool has_known_ = false;
   double information_nats_m2_ = 0.0;
+  size_t known_cells_ = 0;
 };
 
 }  // namespace sightline::grid

@@ -194,9 +194,21 @@ UpdateReport RbpfMapper::AddScan(const LaserScan& scan) {
     Resample(weights);
     report.resampled = true;
   }
-  // 3. Map update.
+  // 3. Map update. Real updates also learn what a beam into unknown space is
+  // worth (LearnedInformationPerArea): the best particle's information gain
+  // against the unknown area its beams covered before the update.
   last_odometry_ = odom_to;
+  const int best = BestParticleIndex();
+  const double area_before =
+      predicting_ ? 0.0
+                  : PredictedUnknownArea(particles_[best].map, scan,
+                                         particles_[best].pose * scan.pose_robot_laser());
+  const double information_before = particles_[best].map.Information();
   IntegrateScanIntoMaps(scan, scan.time_s);
+  if (area_before > 0.0) {
+    learned_area_m2_ += area_before;
+    learned_information_ += particles_[best].map.Information() - information_before;
+  }
   report.updated = true;
   return report;
 }
@@ -233,11 +245,13 @@ int RbpfMapper::BestParticleIndex() const {
   return best;
 }
 
-void RbpfMapper::Resample(const std::vector<double>& w) {
+std::vector<size_t> RbpfMapper::Resample(const std::vector<double>& w) {
   // Low-variance (systematic) resampling, Thrun et al. 2005, Table 4.4.
   const size_t n = particles_.size();
   std::vector<Particle> next;
+  std::vector<size_t> chosen;
   next.reserve(n);
+  chosen.reserve(n);
   const double step = 1.0 / static_cast<double>(n);
   double r = rng_.Uniform() * step;
   double c = w[0];
@@ -247,9 +261,11 @@ void RbpfMapper::Resample(const std::vector<double>& w) {
     while (u > c && i + 1 < n) c += w[++i];
     next.push_back(particles_[i]);
     next.back().log_weight = 0.0;
+    chosen.push_back(i);
   }
   particles_ = std::move(next);
   ++num_resamplings_;
+  return chosen;
 }
 
 void RbpfMapper::IntegrateScanIntoMaps(const LaserScan& scan, double time_s) {
@@ -283,7 +299,7 @@ double RbpfMapper::MapEntropy() const {
   const std::vector<double> w = NormalizedWeights();
   double h = 0.0;
   for (size_t i = 0; i < particles_.size(); ++i) h += w[i] * particles_[i].map.Entropy();
-  return h;
+  return h - predicted_unknown_information_;
 }
 
 double RbpfMapper::TrajectoryEntropy() const {
@@ -336,17 +352,261 @@ double RbpfMapper::TrajectoryEntropy() const {
 
 std::unique_ptr<Belief> RbpfMapper::Clone() const { return std::make_unique<RbpfMapper>(*this); }
 
+namespace {
+
+// Counts the unknown area predicted beams cover (Stachniss et al. 2005, Sec.
+// V: the entropy change of a beam that reaches unknown cells is about
+// proportional to the number of unknown cells it covers). Marks cells of a
+// coarse bitmap over a box, so overlapping beams of one path count once.
+class UnknownAreaCounter {
+ public:
+  UnknownAreaCounter(const Eigen::Vector2d& min, const Eigen::Vector2d& max, double cell_m)
+      : min_(min), cell_m_(cell_m) {
+    w_ = std::max(1, static_cast<int>(std::ceil((max.x() - min.x()) / cell_m)));
+    h_ = std::max(1, static_cast<int>(std::ceil((max.y() - min.y()) / cell_m)));
+    marks_.assign(static_cast<size_t>(w_) * static_cast<size_t>(h_), 0);
+  }
+  void Mark(const Eigen::Vector2d& p) {
+    const int x = static_cast<int>(std::floor((p.x() - min_.x()) / cell_m_));
+    const int y = static_cast<int>(std::floor((p.y() - min_.y()) / cell_m_));
+    if (x < 0 || y < 0 || x >= w_ || y >= h_) return;
+    uint8_t& m = marks_[static_cast<size_t>(y) * static_cast<size_t>(w_) + static_cast<size_t>(x)];
+    count_ += m == 0;
+    m = 1;
+  }
+  double AreaM2() const { return static_cast<double>(count_) * cell_m_ * cell_m_; }
+
+ private:
+  Eigen::Vector2d min_;
+  double cell_m_;
+  int w_ = 1, h_ = 1;
+  std::vector<uint8_t> marks_;
+  size_t count_ = 0;
+};
+
+// Casts one predicted beam in 'map' (Stachniss et al. 2005, Eq. 20): the
+// range to the first occupied cell, or NaN when the beam reaches an unknown
+// cell first (nothing can be said about its length) or nothing within
+// 'max_range_m'. From the first unknown cell on, the unknown cells it
+// crosses are marked in 'counter' up to 'max_range_m' or the first occupied
+// cell.
+double CastPredictedBeam(const grid::OccupancyGrid& map, const Eigen::Vector2d& origin,
+                         double angle, double max_range_m, UnknownAreaCounter* counter) {
+  // Exact cell traversal (Amanatides & Woo 1987): a beam never slips through
+  // the corner between two diagonal wall cells into the unknown behind.
+  const Eigen::Vector2d dir(std::cos(angle), std::sin(angle));
+  GridGeometry g;
+  g.resolution_m = map.resolution_m();
+  double range = std::numeric_limits<double>::quiet_NaN();
+  bool in_unknown = false;
+  TraverseSegment(g, origin, origin + max_range_m * dir, [&](const CellIndex& c) {
+    if (map.IsOccupied(c)) {
+      if (!in_unknown) range = std::max(0.0, (map.CellCenter(c) - origin).dot(dir));
+      return false;
+    }
+    if (map.IsKnown(c)) return true;
+    if (counter == nullptr) return false;
+    in_unknown = true;
+    counter->Mark(map.CellCenter(c));
+    return true;
+  });
+  return range;
+}
+
+}  // namespace
+
+double RbpfMapper::LearnedInformationPerArea() const {
+  // The information real updates gained per unit of the unknown area their
+  // beams covered when cast as predicted beams before the update: the paper's
+  // "statistics about the average change of map entropy introduced by
+  // integrating a beam which reaches an unknown cell". Before enough
+  // experience, the best map's mean information per observed area.
+  if (learned_area_m2_ >= 1.0) return learned_information_ / learned_area_m2_;
+  if (particles_.empty()) return 0.0;
+  const grid::OccupancyGrid& m = particles_[BestParticleIndex()].map;
+  return m.KnownAreaM2() > 0.0 ? m.Information() / m.KnownAreaM2() : 0.0;
+}
+
+double RbpfMapper::PredictedUnknownArea(const grid::OccupancyGrid& map, const LaserScan& scan,
+                                        const Pose2& pose_map_laser) const {
+  const double range = std::min(scan.max_range_m, options_.grid.max_integration_range_m);
+  const Eigen::Vector2d o = pose_map_laser.translation();
+  UnknownAreaCounter counter(o.array() - range, o.array() + range,
+                             options_.unknown_coverage_cell_m);
+  const size_t stride = static_cast<size_t>(std::max(1, options_.prediction_beam_step));
+  for (size_t b = 0; b < scan.ranges_m.size(); b += stride) {
+    CastPredictedBeam(map, o, pose_map_laser.yaw + scan.BeamAngle(b), range, &counter);
+  }
+  return counter.AreaM2();
+}
+
 void RbpfMapper::IntegratePredictedObservations(const PlannedPath& path, Rng& rng) {
   if (particles_.empty() || path.poses_map_robot.size() < 2) return;
-  // Draw the particle whose map generates the observations (Eq. 20).
-  const std::vector<double> w = NormalizedWeights();
+  if (options_.prediction == RbpfOptions::Prediction::kFullUpdate) {
+    PredictWithFullUpdates(path, rng);
+  } else {
+    PredictWithWeights(path, rng);
+  }
+}
+
+namespace {
+// Draws a particle index by weight (Stachniss et al. 2005, Eq. 20).
+size_t DrawByWeight(const std::vector<double>& w, Rng& rng) {
   double u = rng.Uniform(), c = 0.0;
   size_t v = 0;
   for (; v + 1 < w.size(); ++v) {
     c += w[v];
     if (u < c) break;
   }
-  const Particle& source = particles_[v];
+  return v;
+}
+
+// The path's poses where the filter would update (relative to the first).
+std::vector<Pose2> UpdatePoses(const PlannedPath& path, double linear_m, double angular_rad) {
+  std::vector<Pose2> out;
+  const Pose2& start = path.poses_map_robot.front();
+  Pose2 last = start;
+  for (size_t k = 1; k < path.poses_map_robot.size(); ++k) {
+    const Pose2& pose = path.poses_map_robot[k];
+    const Pose2 moved = Between(last, pose);
+    if (std::hypot(moved.x, moved.y) >= linear_m || std::abs(moved.yaw) >= angular_rad ||
+        k + 1 == path.poses_map_robot.size()) {
+      out.push_back(Between(start, pose));
+      last = pose;
+    }
+  }
+  return out;
+}
+}  // namespace
+
+void RbpfMapper::PredictWithWeights(const PlannedPath& path, Rng& rng) {
+  // The scan matcher of a real update re-localizes each particle in its own
+  // map, and Grisetti's weight eta is then dominated by how far that match
+  // lies from the particle's motion prediction (each particle's map is
+  // consistent with its own trajectory, so the scan likelihoods at the
+  // matches are alike). A particle's map around a place was built from its
+  // own trajectory pose at the update that mapped it, so the match is taken
+  // through that correspondence: where the source particle v is at x_v, near
+  // its trajectory node k (the nearest within laser range whose place the
+  // predicted scan sees), particle i matches at x_i = node_i[k] (+)
+  // (node_v[k] (-) x_v). While the robot retraces mapped ground the match
+  // agrees with the tracked prediction; where it re-enters places mapped
+  // long ago over new terrain (a loop closure), the particles' different
+  // drift hypotheses show as discrepancies, the weights concentrate and
+  // resampling prunes whole trajectory hypotheses: the trajectory entropy
+  // falls (Stachniss et al. 2005, Sec. V; Fig. 7). Over unknown terrain the
+  // particles follow the motion model. O(path length x particles).
+  const std::vector<Pose2> steps =
+      UpdatePoses(path, std::max(options_.linear_update_m, options_.prediction_update_m),
+                  options_.angular_update_rad);
+  if (steps.empty()) return;
+  const size_t n = particles_.size();
+  const size_t v = DrawByWeight(NormalizedWeights(), rng);
+  const grid::OccupancyGrid source_map = particles_[v].map;  // shares tiles
+  const Pose2 source_start = particles_[v].pose;
+  // Every particle's trajectory by update index (the history before the path).
+  const int history = num_updates_ + 1;
+  std::vector<std::vector<Pose2>> nodes(n, std::vector<Pose2>(static_cast<size_t>(history)));
+  std::vector<std::vector<char>> has(n, std::vector<char>(static_cast<size_t>(history), 0));
+  for (size_t i = 0; i < n; ++i) {
+    for (const TrajectoryNode* t = particles_[i].node.get(); t != nullptr; t = t->parent.get()) {
+      if (t->update < 0 || t->update >= history) continue;
+      nodes[i][static_cast<size_t>(t->update)] = t->pose;
+      has[i][static_cast<size_t>(t->update)] = 1;
+    }
+  }
+  std::vector<size_t> lineage(n);  // particle -> its history row
+  for (size_t i = 0; i < n; ++i) lineage[i] = i;
+
+  const Pose2 robot_laser = scan_geometry_.pose_robot_laser();
+  const double range = std::min(scan_geometry_.max_range_m, options_.grid.max_integration_range_m);
+  Eigen::Vector2d lo = source_start.translation(), hi = lo;
+  for (const Pose2& rel : steps) {
+    const Eigen::Vector2d p = (source_start * rel).translation();
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  UnknownAreaCounter counter(lo.array() - range - 1.0, hi.array() + range + 1.0,
+                             options_.unknown_coverage_cell_m);
+  const size_t stride = static_cast<size_t>(std::max(1, options_.prediction_beam_step));
+  // Accuracy of a match (the matcher's basin; Grisetti's proposal is much
+  // tighter, so this is conservative) and the scale that undoes the
+  // observation gain of NormalizedWeights for this calibrated likelihood.
+  const Eigen::Vector3d match_sigma(0.05, 0.05, 0.02);
+  const double unscale = options_.observation_gain * static_cast<double>(n);
+  Pose2 previous;  // identity: the path's start
+  double time_s = scan_geometry_.time_s;
+  for (const Pose2& rel : steps) {
+    const Pose2 x_v = source_start * rel;
+    const Pose2 laser = x_v * robot_laser;
+    size_t cast = 0, hits = 0;
+    for (size_t b = 0; b < scan_geometry_.ranges_m.size(); b += stride) {
+      const double r = CastPredictedBeam(source_map, laser.translation(),
+                                         laser.yaw + scan_geometry_.BeamAngle(b), range, &counter);
+      ++cast;
+      hits += std::isfinite(r) ? 1 : 0;
+    }
+    const double unseen = cast > 0 ? 1.0 - static_cast<double>(hits) / cast : 1.0;
+    // The source's nearest trajectory node whose place this scan sees.
+    int k = -1;
+    if (unseen < 0.5) {
+      double best = range * range;
+      const std::vector<Pose2>& src = nodes[lineage[v]];
+      for (int t = 0; t < history; ++t) {
+        if (!has[lineage[v]][static_cast<size_t>(t)]) continue;
+        const double d2 =
+            (src[static_cast<size_t>(t)].translation() - x_v.translation()).squaredNorm();
+        if (d2 < best) {
+          best = d2;
+          k = t;
+        }
+      }
+    }
+    std::array<double, 4> alphas = options_.motion_alphas;
+    for (double& a : alphas) a *= std::max(unseen, 0.05);
+    const OdometryMotionModel motion(alphas);
+    ++num_updates_;
+    time_s += 0.1;
+    const Pose2 local = k >= 0 ? Between(nodes[lineage[v]][static_cast<size_t>(k)], x_v) : Pose2();
+    for (size_t i = 0; i < n; ++i) {
+      Particle& p = particles_[i];
+      Rng prng = rng.Fork(Stream(num_updates_, static_cast<int>(i)));
+      const Pose2 predicted = motion.Sample(p.pose, previous, rel, prng);
+      const size_t row = lineage[i];
+      if (k >= 0 && has[row][static_cast<size_t>(k)]) {
+        const Pose2 match = nodes[row][static_cast<size_t>(k)] * local;
+        const Pose2 d = Between(predicted, match);
+        const double ll =
+            -0.5 * (std::pow(d.x / match_sigma.x(), 2) + std::pow(d.y / match_sigma.y(), 2) +
+                    std::pow(NormalizeAngle(d.yaw) / match_sigma.z(), 2));
+        p.log_weight += unscale * ll;
+        p.total_log_weight += unscale * ll;
+        p.pose = match;
+      } else {
+        p.pose = predicted;
+      }
+      auto node = std::make_shared<TrajectoryNode>();
+      node->pose = p.pose;
+      node->time_s = time_s;
+      node->update = num_updates_;
+      node->parent = p.node;
+      p.node = std::move(node);
+    }
+    const std::vector<double> w = NormalizedWeights();
+    if (NeffOf(w) < options_.resample_threshold * static_cast<double>(n)) {
+      const std::vector<size_t> chosen = Resample(w);
+      std::vector<size_t> next(n);
+      for (size_t i = 0; i < n; ++i) next[i] = lineage[chosen[i]];
+      lineage = std::move(next);
+    }
+    last_odometry_ = last_odometry_ * Between(previous, rel);
+    previous = rel;
+  }
+  predicted_unknown_information_ += counter.AreaM2() * LearnedInformationPerArea();
+}
+
+void RbpfMapper::PredictWithFullUpdates(const PlannedPath& path, Rng& rng) {
+  const Particle& source = particles_[DrawByWeight(NormalizedWeights(), rng)];
   const grid::OccupancyGrid source_map = source.map;  // shares tiles, survives resampling
   // The path is planned in the best particle's frame; replay its relative
   // motion as odometry from the current odometry pose.
@@ -354,7 +614,10 @@ void RbpfMapper::IntegratePredictedObservations(const PlannedPath& path, Rng& rn
   const Pose2 source_start = source.pose;
   const Pose2 odom_start = last_odometry_;
   const Pose2 robot_laser = scan_geometry_.pose_robot_laser();
+  const double range = std::min(scan_geometry_.max_range_m, options_.grid.max_integration_range_m);
   double time_s = scan_geometry_.time_s;
+  double unknown_area = 0.0;
+  predicting_ = true;
   for (size_t k = 1; k < path.poses_map_robot.size(); ++k) {
     const Pose2 rel = Between(start, path.poses_map_robot[k]);
     LaserScan scan = scan_geometry_;
@@ -362,25 +625,19 @@ void RbpfMapper::IntegratePredictedObservations(const PlannedPath& path, Rng& rn
     scan.time_s = time_s;
     scan.pose_odom_robot = odom_start * rel;
     scan.pose_odom_laser = scan.pose_odom_robot * robot_laser;
-    // Ray cast in the source particle's map from its corresponding pose.
     const Pose2 laser = source_start * rel * robot_laser;
+    UnknownAreaCounter counter(laser.translation().array() - range,
+                               laser.translation().array() + range,
+                               options_.unknown_coverage_cell_m);
     for (size_t b = 0; b < scan.ranges_m.size(); ++b) {
-      const double a = laser.yaw + scan.BeamAngle(b);
-      const Eigen::Vector2d dir(std::cos(a), std::sin(a));
-      const double step = 0.5 * options_.grid.resolution_m;
-      double r = scan.max_range_m;
-      for (double s = step; s < scan.max_range_m; s += step) {
-        const CellIndex cell = source_map.WorldToCell(laser.translation() + s * dir);
-        if (source_map.IsOccupied(cell)) {
-          r = s;
-          break;
-        }
-        if (!source_map.IsKnown(cell)) break;  // unknown: no prediction past it (max range)
-      }
-      scan.ranges_m[b] = r;
+      const double r = CastPredictedBeam(source_map, laser.translation(),
+                                         laser.yaw + scan.BeamAngle(b), range, &counter);
+      scan.ranges_m[b] = std::isfinite(r) ? r : 0.0;  // 0: carries no information
     }
-    AddScan(scan);
+    if (AddScan(scan).updated) unknown_area += counter.AreaM2();
   }
+  predicting_ = false;
+  predicted_unknown_information_ += unknown_area * LearnedInformationPerArea();
 }
 
 }  // namespace sightline::rbpf

@@ -78,7 +78,25 @@ struct RbpfOptions {
   double proposal_information_scale = 0.1;
   double observation_gain = 3.0;  // GMapping's ogain
   double place_cell_m = 1.0;      // trajectory entropy: size of a "place"
-  int threads = 0;                // <= 0: all cores
+  // Predicted observations (IntegratePredictedObservations, Stachniss et al.
+  // 2005 Sec. V). kWeights (default): each particle is re-localized in its
+  // own map through its trajectory (the pose its own trajectory node gives
+  // the place the predicted scan sees) and weighted by how far that lies
+  // from its motion prediction, then selectively resampled (details at
+  // PredictWithWeights in rbpf.cc): the trajectory entropy falls where the
+  // particles disagree about places mapped long ago (loop closing), not
+  // where they retrace mapped ground. Known cells are not re-integrated
+  // (their entropy change is second order); the beams that reach unknown
+  // cells count the unknown area they cover, valued at the learned average
+  // information per unknown area (the paper's statistics of the entropy
+  // change per unknown cell). kFullUpdate: every predicted scan goes through
+  // AddScan (scan matching, proposal, map update): ~50x slower.
+  enum class Prediction { kWeights, kFullUpdate };
+  Prediction prediction = Prediction::kWeights;
+  int prediction_beam_step = 3;          // beams of a predicted scan that are cast
+  double prediction_update_m = 1.0;      // predicted updates along a path (>= linear_update_m)
+  double unknown_coverage_cell_m = 0.2;  // cell of the unknown-area count
+  int threads = 0;                       // <= 0: all cores
 
   bool IsValid(std::string* why) const;
 };
@@ -142,14 +160,27 @@ class RbpfMapper : public Belief {
   std::unique_ptr<Belief> Clone() const override;
   // Simulates the scans a particle drawn by weight would see along 'path'
   // (ray casting in its map, beams stop at the first occupied or unknown
-  // cell) and feeds them to this filter with the path's odometry, so the
-  // particles are scan-matched, weighted and resampled as in a real update.
+  // cell; Eq. 20) and integrates them as options().prediction says. The path
+  // is in the best particle's frame; its relative motion is replayed from
+  // every particle's pose.
   void IntegratePredictedObservations(const PlannedPath& path, Rng& rng) override;
+  // What the predicted observations added so far expect to learn about
+  // unknown cells (nats; included in MapEntropy()), and the statistics it is
+  // valued with (nats per m^2 of unknown area a predicted beam covers).
+  double PredictedUnknownInformation() const { return predicted_unknown_information_; }
+  double LearnedInformationPerArea() const;
+  // The unknown area the beams of 'scan' cover from 'pose_map_laser' in
+  // 'map', as predicted beams count it (every prediction_beam_step-th beam).
+  double PredictedUnknownArea(const grid::OccupancyGrid& map, const LaserScan& scan,
+                              const Pose2& pose_map_laser) const;
 
  private:
+  void PredictWithWeights(const PlannedPath& path, Rng& rng);
+  void PredictWithFullUpdates(const PlannedPath& path, Rng& rng);
   void Initialize(const LaserScan& scan);
-  // 'w' are the normalized weights (NormalizedWeights()).
-  void Resample(const std::vector<double>& w);
+  // 'w' are the normalized weights (NormalizedWeights()); returns the index
+  // of the parent of each new particle.
+  std::vector<size_t> Resample(const std::vector<double>& w);
   static double NeffOf(const std::vector<double>& w);
   void IntegrateScanIntoMaps(const LaserScan& scan, double time_s);
 
@@ -162,6 +193,11 @@ class RbpfMapper : public Belief {
   LaserScan scan_geometry_;  // the last real scan, for predicted scans
   int num_updates_ = 0;
   int num_resamplings_ = 0;
+  double predicted_unknown_information_ = 0.0;
+  // LearnedInformationPerArea: sums over the real updates.
+  double learned_information_ = 0.0;
+  double learned_area_m2_ = 0.0;
+  bool predicting_ = false;  // inside PredictWithFullUpdates
 };
 
 }  // namespace sightline::rbpf

@@ -388,8 +388,11 @@ LaserScan Simulator::SimulateScan() {
   const double max_return = std::nextafter(laser.max_range_m, 0.0);
   scan.ranges_m.resize(static_cast<size_t>(laser.beams));
   for (size_t i = 0; i < scan.ranges_m.size(); ++i) {
-    const double range = world_.map.CastRay(
-        pose_map_laser.translation(), pose_map_laser.yaw + scan.BeamAngle(i), laser.max_range_m);
+    // Unknown cells of the world map (a floor plan's grey: solid building or
+    // outside) stop the beam like walls, so the robot never maps outside.
+    const double range =
+        world_.map.CastRay(pose_map_laser.translation(), pose_map_laser.yaw + scan.BeamAngle(i),
+                           laser.max_range_m, /*unknown_blocks=*/true);
     const double noise = laser_rng_.Gaussian(0.0, laser.range_noise_stddev_m);
     scan.ranges_m[i] =
         range >= laser.max_range_m ? laser.max_range_m : std::clamp(range + noise, 0.0, max_return);

@@ -43,12 +43,6 @@ TEST(Cli, UnknownSubcommandAndMissingOptionAreUsageErrors) {
   EXPECT_NE(r.err.find("--world"), std::string::npos) << r.err;
 }
 
-TEST(Cli, PlannedCommandsSayNotBuiltYet) {
-  const Result r = RunCli({"explore", "--world", "w.yaml", "--out", "o"});
-  EXPECT_EQ(r.code, kExitNotBuilt);
-  EXPECT_NE(r.err.find("not built yet"), std::string::npos);
-}
-
 TEST(Cli, EvalRelationsScoresMitCsailRawOdometry) {
   const std::string csv = testing::ScratchDir() + "/per_relation.csv";
   const Result r =

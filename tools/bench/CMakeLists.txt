@@ -8,3 +8,10 @@ target_link_libraries(bench_sim PRIVATE sightline::sim sightline::io benchmark::
 target_compile_definitions(bench_sim PRIVATE SIGHTLINE_DATA_DIR="${SIGHTLINE_DATA_DIR}")
 add_executable(bench_grid bench_grid.cc)
 target_link_libraries(bench_grid PRIVATE sightline::grid benchmark::benchmark)
+add_executable(bench_explore bench_explore.cc)
+target_link_libraries(bench_explore PRIVATE sightline::exploration sightline::io benchmark::benchmark)
+target_compile_definitions(bench_explore PRIVATE SIGHTLINE_DATA_DIR="${SIGHTLINE_DATA_DIR}")
+add_executable(bench_planning bench_planning.cc)
+target_link_libraries(bench_planning PRIVATE sightline::planning sightline::sim sightline::io
+                      benchmark::benchmark)
+target_compile_definitions(bench_planning PRIVATE SIGHTLINE_DATA_DIR="${SIGHTLINE_DATA_DIR}")

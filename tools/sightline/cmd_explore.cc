@@ -1,25 +1,243 @@
-// sightline explore: the online exploration loop (issue #6).
+// sightline explore: the online exploration loop in simulation (issue #6):
+// simulator -> RBPF + camera EKF -> strategy -> path -> simulator, through the
+// same Explorer API a robot driver uses (exploration/explorer/explorer.h).
+#include <csignal>
+#include <filesystem>
+#include <fstream>
 #include <iostream>
+#include <nlohmann/json.hpp>
 
+#include "exploration/explorer/exploration_loop.h"
+#include "frontends/io/cameras_yaml.h"
+#include "frontends/io/map_server.h"
+#include "frontends/io/text_io.h"
+#include "frontends/io/tum.h"
+#include "frontends/io/world_file.h"
 #include "tools/sightline/command.h"
+#include "tools/sightline/progress.h"
 
 namespace sightline::cli {
 
+namespace {
+
+std::atomic<bool> g_stop{false};
+extern "C" void OnSigint(int) { g_stop.store(true); }
+
+struct ExploreArgs {
+  std::string world;
+  std::string out;
+  uint64_t seed = 1;
+  double laser_range_m = 0.0;  // 0: the world's
+  exploration::ExplorerOptions options;
+  exploration::LoopOptions loop;
+};
+
+std::string Csv(const std::string& s) {
+  if (s.find_first_of(",\"") == std::string::npos) return s;
+  std::string q = "\"";
+  for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return q + "\"";
+}
+
+int RunExplore(ExploreArgs args) {
+  World world = io::ReadWorldFile(args.world);
+  if (args.laser_range_m > 0.0) world.laser.max_range_m = args.laser_range_m;
+  io::EnsureDirectory(args.out);
+  const std::filesystem::path out(args.out);
+
+  // Filters configured from the world's sensor models.
+  exploration::ExplorerOptions& o = args.options;
+  o.ekf.pixel_noise_stddev_px = world.pixel_noise_stddev_px;
+  o.ekf.odometry_noise = world.odometry_noise;
+  o.costmap.robot_radius_m = world.robot_radius_m + 0.05;
+  std::vector<camnet::NetworkCamera> cameras;
+  for (const CameraSpec& c : world.cameras) {
+    camnet::NetworkCamera n;
+    n.id = c.id;
+    n.intrinsics = c.intrinsics;
+    n.max_detection_range_m = c.max_detection_range_m;
+    cameras.push_back(n);
+  }
+  sim::SimulatorOptions sim_options;
+  sim::Simulator simulator(world, sim_options, args.seed);
+  exploration::Explorer explorer(o, world.target, cameras, world.start_pose_map_robot, args.seed);
+
+  std::ofstream decisions((out / "decisions.csv").string());
+  std::ofstream candidates((out / "candidates.csv").string());
+  if (!decisions || !candidates) throw InputError(args.out, 0, "cannot write into the directory");
+  decisions << "decision,time_s,distance_m,map_entropy,trajectory_entropy,joint_entropy,"
+               "camera_trace,camera_entropy,cameras_mapped,explored_fraction,explored_area_m2,"
+               "map_error,pose_error_m,camera_median_error_m,camera_median_error_deg,"
+               "candidates,chosen_kind,chosen_label,chosen_gain_nats,chosen_cost,"
+               "chosen_utility,decision_seconds,done,reason\n";
+  candidates << "decision,index,kind,label,goal_x,goal_y,length_m,cost,gain_nats,gain_rbpf,"
+                "gain_ekf,utility,chosen\n";
+  ProgressBar progress("explore", args.loop.max_distance_m);
+  args.loop.stop = &g_stop;
+  args.loop.on_decision = [&](const exploration::DecisionRecord& r) {
+    const exploration::Decision& d = r.decision;
+    const exploration::CandidateAction* c = d.choice();
+    decisions << r.index << "," << io::FormatFixed(r.time_s, 2) << ","
+              << io::FormatFixed(r.distance_m, 3) << "," << io::FormatFixed(r.map_entropy, 4) << ","
+              << io::FormatFixed(r.trajectory_entropy, 4) << ","
+              << io::FormatFixed(r.map_entropy + r.trajectory_entropy, 4) << ","
+              << io::FormatDouble(r.camera_trace) << "," << io::FormatFixed(r.camera_entropy, 4)
+              << "," << r.truth.cameras_mapped << ","
+              << io::FormatFixed(r.truth.explored_fraction, 4) << ","
+              << io::FormatFixed(r.truth.explored_area_m2, 2) << ","
+              << io::FormatFixed(r.truth.map_error, 5) << ","
+              << io::FormatFixed(r.truth.pose_error_m, 4) << ","
+              << io::FormatFixed(r.truth.camera_median_error_m, 4) << ","
+              << io::FormatFixed(r.truth.camera_median_error_rad * 180.0 / M_PI, 3) << ","
+              << d.candidates.size() << "," << (c ? exploration::ActionKindName(c->kind) : "")
+              << "," << Csv(c ? c->label : "") << ","
+              << (c && c->gain ? io::FormatFixed(c->gain->total_nats, 4) : "") << ","
+              << (c ? io::FormatFixed(c->cost, 3) : "") << ","
+              << (c && c->gain ? io::FormatFixed(c->utility, 4) : "") << ","
+              << io::FormatFixed(d.seconds, 4) << "," << (d.done ? 1 : 0) << "," << Csv(d.reason)
+              << "\n";
+    decisions.flush();
+    for (size_t i = 0; i < d.candidates.size(); ++i) {
+      const exploration::CandidateAction& a = d.candidates[i];
+      std::string g_rbpf, g_ekf;
+      if (a.gain) {
+        for (const exploration::BeliefGain& g : a.gain->per_belief) {
+          (g.belief == "rbpf" ? g_rbpf : g_ekf) = io::FormatFixed(g.gain_nats, 4);
+        }
+      }
+      candidates << r.index << "," << i << "," << exploration::ActionKindName(a.kind) << ","
+                 << Csv(a.label) << "," << io::FormatFixed(a.goal.x(), 3) << ","
+                 << io::FormatFixed(a.goal.y(), 3) << "," << io::FormatFixed(a.length_m, 3) << ","
+                 << io::FormatFixed(a.cost, 3) << ","
+                 << (a.gain ? io::FormatFixed(a.gain->total_nats, 4) : "") << "," << g_rbpf << ","
+                 << g_ekf << "," << (a.gain ? io::FormatFixed(a.utility, 4) : "") << ","
+                 << (static_cast<int>(i) == d.chosen ? 1 : 0) << "\n";
+    }
+    candidates.flush();
+    progress.Update(std::min(r.distance_m, args.loop.max_distance_m),
+                    std::to_string(r.index + 1) + " decisions, " +
+                        io::FormatFixed(100.0 * r.truth.explored_fraction, 1) + "% explored");
+  };
+
+  g_stop.store(false);
+  auto previous = std::signal(SIGINT, OnSigint);
+  exploration::LoopResult result;
+  std::string error;
+  try {
+    result = exploration::RunExploration(world, &simulator, &explorer, args.loop);
+  } catch (const std::exception& e) {
+    error = e.what();  // write what was computed, then report
+    result.stop_reason = std::string("error: ") + e.what();
+  }
+  std::signal(SIGINT, previous);
+  progress.Finish();
+
+  // Everything computed so far, whatever stopped the loop.
+  const RunLog& log = simulator.log();
+  std::vector<io::StampedPose2> truth;
+  for (const TruePose& p : log.true_poses) truth.push_back({p.time_s, p.pose_map_robot});
+  io::WriteTumTrajectory2d(truth, (out / "trajectory_true.tum").string());
+  if (explorer.rbpf().initialized()) {
+    std::vector<io::StampedPose2> est;
+    for (const rbpf::TrajectoryNode& n :
+         explorer.rbpf().Trajectory(explorer.rbpf().BestParticleIndex())) {
+      est.push_back({n.time_s, n.pose});
+    }
+    io::WriteTumTrajectory2d(est, (out / "trajectory_estimated.tum").string());
+    io::WriteMapServer(explorer.BestMap().ToOccupancyMap(), (out / "map.yaml").string());
+  }
+  std::vector<io::CameraRecord> records;
+  for (const CameraSpec& c : world.cameras) {
+    io::CameraRecord r;
+    r.camera = c;
+    r.seen = explorer.ekf().IsMapped(c.id);
+    if (r.seen) {
+      r.camera.pose_map_camera = explorer.ekf().camera_pose(c.id);
+      r.covariance = explorer.ekf().camera_covariance(c.id);
+      r.num_detections = explorer.ekf().num_detections(c.id);
+    }
+    records.push_back(r);
+  }
+  io::WriteCamerasYaml(records, (out / "cameras.yaml").string());
+
+  const exploration::GroundTruthScore& s = result.final_score;
+  double decision_s = 0.0;
+  for (const auto& r : result.records) decision_s += r.decision.seconds;
+  nlohmann::json summary{
+      {"world", args.world},
+      {"strategy", o.strategy_name},
+      {"alpha", o.strategy.alpha},
+      {"seed", args.seed},
+      {"particles", o.rbpf.num_particles},
+      {"finished", result.finished},
+      {"stop_reason", result.stop_reason},
+      {"decisions", result.records.size()},
+      {"distance_m", result.distance_m},
+      {"time_s", result.time_s},
+      {"mean_decision_seconds",
+       result.records.empty() ? 0.0 : decision_s / static_cast<double>(result.records.size())},
+      {"explored_fraction", s.explored_fraction},
+      {"explored_area_m2", s.explored_area_m2},
+      {"reachable_area_m2", s.reachable_area_m2},
+      {"map_error", s.map_error},
+      {"pose_error_m", s.pose_error_m},
+      {"cameras_mapped", s.cameras_mapped},
+      {"cameras_total", world.cameras.size()},
+      {"camera_median_error_m", s.camera_median_error_m},
+      {"camera_median_error_deg", s.camera_median_error_rad * 180.0 / M_PI},
+      {"map_entropy", explorer.rbpf().MapEntropy()},
+      {"trajectory_entropy", explorer.rbpf().TrajectoryEntropy()},
+      {"camera_entropy", explorer.ekf().CameraMapUncertainty().entropy_nats},
+      {"files",
+       {{"map", (out / "map.yaml").string()},
+        {"decisions", (out / "decisions.csv").string()},
+        {"candidates", (out / "candidates.csv").string()},
+        {"trajectory_true", (out / "trajectory_true.tum").string()},
+        {"trajectory_estimated", (out / "trajectory_estimated.tum").string()},
+        {"cameras", (out / "cameras.yaml").string()}}}};
+  io::TextWriter json((out / "summary.json").string());
+  json.Write(summary.dump(2) + "\n");
+  json.Commit();
+  std::cout << summary.dump(2) << std::endl;
+  if (!error.empty()) throw InputError(args.world, 0, "exploration stopped: " + error);
+  return kExitOk;
+}
+
+}  // namespace
+
 void AddExploreCommand(CLI::App* app, CommandRunner* selected) {
-  static std::string world, strategy, out;
-  static double alpha = 0.0, max_distance = 0.0;
-  static int seed = 0;
-  CLI::App* ex = AddCommand(app, "explore", "the online exploration loop", selected, []() {
-    std::cerr << "sightline explore: not built yet (issue #6)\n";
-    return static_cast<int>(kExitNotBuilt);
-  });
-  ex->add_option("--world", world, "world file")->required();
-  ex->add_option("--strategy", strategy,
-                 "infogain|astar|dfs|return-to-origin|return-to-nearest|nearest-frontier");
-  ex->add_option("--alpha", alpha, "cost weight");
-  ex->add_option("--seed", seed, "random seed");
-  ex->add_option("--max-distance", max_distance, "stop after this many metres");
-  ex->add_option("--out", out, "output directory")->required();
+  auto args = std::make_shared<ExploreArgs>();
+  CLI::App* ex = AddCommand(app, "explore",
+                            "the online exploration loop: simulated robot, RBPF + camera EKF, "
+                            "a strategy choosing where to drive",
+                            selected, [args]() { return RunExplore(*args); });
+  exploration::ExplorerOptions& o = args->options;
+  ex->add_option("--world", args->world, "world file (data/worlds/*/world.yaml)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  std::string names;
+  for (const std::string& n : exploration::StrategyNames()) names += (names.empty() ? "" : "|") + n;
+  ex->add_option("--strategy", o.strategy_name, names)
+      ->check(CLI::IsMember(exploration::StrategyNames()))
+      ->capture_default_str();
+  ex->add_option("--alpha", o.strategy.alpha,
+                 "infogain: nats per unit of path cost; astar: Meger's alpha in [0, 1]")
+      ->capture_default_str();
+  ex->add_option("--seed", args->seed, "random seed (simulator and filters)")
+      ->capture_default_str();
+  ex->add_option("--max-distance", args->loop.max_distance_m, "stop after this many metres")
+      ->capture_default_str();
+  ex->add_option("--max-decisions", args->loop.max_decisions, "stop after this many decisions")
+      ->capture_default_str();
+  ex->add_option("--particles", o.rbpf.num_particles, "RBPF particles")->capture_default_str();
+  ex->add_option("--gain-samples", o.strategy.gain_samples,
+                 "particles drawn per action for E[I] (Stachniss Eq. 20 uses 1)")
+      ->capture_default_str();
+  ex->add_option("--threads", o.strategy.threads, "worker threads, 0 = all cores")
+      ->capture_default_str();
+  ex->add_option("--laser-range", args->laser_range_m,
+                 "override the world's laser range, m (Stachniss Sec. VI-D uses a short one)");
+  ex->add_option("--out", args->out, "output directory")->required();
 }
 
 }  // namespace sightline::cli

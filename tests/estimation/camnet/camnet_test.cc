@@ -401,6 +401,29 @@ TEST(CameraNetworkEkfTest, BeliefPredictsGainOnlyWherePathsCrossACameraView) {
   away->IntegratePredictedObservations(path({-12.0, -8.0}), rng);
   EXPECT_LT(toward->Entropy(), h0);
   EXPECT_GT(away->Entropy(), h0);
+  // Batched predicted detections (one update per 0.1 m with the variance
+  // halved for the two detections it stands for) carry about what one update
+  // per detection does: the same state predicted both ways. Measured: batched
+  // gains are a few percent higher (no odometry noise between the two).
+  CameraNetworkEkfOptions per_detection = scene.options;
+  per_detection.predicted_update_spacing_m = per_detection.predicted_detection_spacing_m;
+  CameraNetworkEkf single(per_detection, scene.target, {{"wall", scene.k, 8.0}}, kFirstView);
+  Rng replay(3);
+  ASSERT_EQ(
+      single.Update("wall", Observe(scene.target, scene.k, scene.camera, kFirstView, &replay, 0.5))
+          .outcome,
+      DetectionOutcome::kInitialized);
+  Pose2 o2 = kFirstView;
+  for (int i = 0; i < 100; ++i) {
+    const Pose2 next = o2 * Pose2(-0.05, 0.0, 0.0);
+    single.Predict(o2, next);
+    o2 = next;
+  }
+  ASSERT_NEAR(single.Entropy(), h0, 1e-9);
+  std::unique_ptr<Belief> toward_single = single.Clone();
+  toward_single->IntegratePredictedObservations(path({0.5, 0.0}), rng);
+  EXPECT_NEAR(toward->Entropy() - h0, toward_single->Entropy() - h0,
+              0.08 * std::abs(toward_single->Entropy() - h0));
   // Clones are independent of the original.
   EXPECT_DOUBLE_EQ(ekf.Entropy(), h0);
   EXPECT_EQ(toward->Name(), "camera_network_ekf");

@@ -103,6 +103,17 @@ TEST(OccupancyMap, CastRayHitsWallAtExactDistance) {
   EXPECT_EQ(map.ValueAt({5.0, 5.0}), OccupancyMap::kUnknown);
 }
 
+TEST(OccupancyMap, CastRayCanTreatUnknownAndTheEdgeAsWalls) {
+  OccupancyMap map(TenByTen(), 0);
+  for (int y = 0; y < 10; ++y) map.set({6, y}, OccupancyMap::kUnknown);  // x in [0.1, 0.2)
+  // Unknown cells are transparent by default, walls when asked.
+  EXPECT_DOUBLE_EQ(map.CastRay({-0.2, 0.03}, 0.0, 5.0), 5.0);
+  EXPECT_NEAR(map.CastRay({-0.2, 0.03}, 0.0, 5.0, true), 0.3, 1e-9);
+  // Leaving the map stops the ray at the edge (x = -0.5) when asked.
+  EXPECT_NEAR(map.CastRay({-0.2, 0.03}, M_PI, 5.0, true), 0.3, 1e-9);
+  EXPECT_DOUBLE_EQ(map.CastRay({-0.2, 0.03}, M_PI, 5.0), 5.0);
+}
+
 TEST(Rng, DeterministicForSeedAndForksIndependent) {
   Rng a(42), b(42), c(43);
   for (int i = 0; i < 100; ++i) EXPECT_EQ(a.NextU64(), b.NextU64());

@@ -522,6 +522,15 @@ TEST(OccupancyGrid, ScanningARoomLowersEntropyAndKeepsInformationExact) {
   const double brute = BruteForceInformation(grid);
   EXPECT_NEAR(grid.Information(), brute, 1e-9 * brute);
   EXPECT_NEAR(grid.Entropy(), h0 - brute, 1e-9 * brute);
+  // The known-cell count is kept by the writes: it equals a recount.
+  CellIndex lo, hi;
+  ASSERT_TRUE(grid.Bounds(&lo, &hi));
+  size_t known = 0;
+  for (int y = lo.y; y <= hi.y; ++y)
+    for (int x = lo.x; x <= hi.x; ++x) known += grid.IsKnown({x, y}) ? 1 : 0;
+  EXPECT_EQ(grid.NumKnownCells(), known);
+  EXPECT_NEAR(grid.KnownAreaM2(), known * 0.05 * 0.05, 1e-9);
+  EXPECT_GT(grid.KnownAreaM2(), 70.0);
 }
 
 TEST(OccupancyGrid, EntropyDoesNotDependOnTheResolution) {

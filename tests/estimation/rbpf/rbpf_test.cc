@@ -187,5 +187,45 @@ TEST(RbpfMapper, CloneEvolvesIndependentlyAndPredictedScansInformTheMap) {
   EXPECT_LT(clone->Entropy(), entropy);
 }
 
+// Stachniss et al. 2005, Sec. V: beams that reach unknown cells are valued by
+// the learned information per unknown area; driving further into the
+// unexplored ring promises more map information than a short step, in both
+// prediction modes (the fast one and every predicted scan through AddScan).
+TEST(RbpfMapper, PredictedScansIntoUnknownSpaceCountTheUnknownArea) {
+  const RunLog log = LoopRun(13);
+  RbpfMapper mapper(SmallFilter(6), 3);
+  for (size_t i = 0; i < 60 && i < log.scans.size(); ++i) mapper.AddScan(log.scans[i]);
+  EXPECT_GT(mapper.LearnedInformationPerArea(), 0.01);
+  EXPECT_LT(mapper.LearnedInformationPerArea(), std::log(2.0));
+  const Pose2 here = mapper.particles()[mapper.BestParticleIndex()].pose;
+  // Ahead along the unexplored ring: 1 m vs 6 m.
+  const auto straight = [&](double length_m) {
+    PlannedPath p;
+    for (int k = 0; k <= static_cast<int>(length_m / 0.25); ++k) {
+      p.poses_map_robot.push_back(Pose2(here.x + 0.25 * k * std::cos(here.yaw),
+                                        here.y + 0.25 * k * std::sin(here.yaw), here.yaw));
+    }
+    return p;
+  };
+  for (RbpfOptions::Prediction mode :
+       {RbpfOptions::Prediction::kWeights, RbpfOptions::Prediction::kFullUpdate}) {
+    RbpfOptions o = SmallFilter(6);
+    o.prediction = mode;
+    RbpfMapper m(o, 3);
+    for (size_t i = 0; i < 60 && i < log.scans.size(); ++i) m.AddScan(log.scans[i]);
+    std::unique_ptr<Belief> far = m.Clone(), near = m.Clone();
+    Rng r1(2), r2(2);
+    far->IntegratePredictedObservations(straight(6.0), r1);
+    near->IntegratePredictedObservations(straight(1.0), r2);
+    const auto* a = static_cast<const RbpfMapper*>(far.get());
+    const auto* b = static_cast<const RbpfMapper*>(near.get());
+    EXPECT_GT(b->PredictedUnknownInformation(), 0.0);
+    EXPECT_GT(a->PredictedUnknownInformation(), 2.0 * b->PredictedUnknownInformation());
+    EXPECT_LT(a->MapEntropy(), b->MapEntropy());
+    EXPECT_LT(b->MapEntropy(), m.MapEntropy());
+    EXPECT_EQ(m.PredictedUnknownInformation(), 0.0);
+  }
+}
+
 }  // namespace
 }  // namespace sightline::rbpf

@@ -1,0 +1,240 @@
+#include "exploration/explorer/exploration_loop.h"
+
+#include <algorithm>
+#include <cmath>
+#include <deque>
+
+#include "estimation/geometry/error.h"
+#include "estimation/geometry/pose3.h"
+
+namespace sightline::exploration {
+
+namespace {
+
+double Median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const size_t n = v.size();
+  return n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+// Feeds the log messages from 'next' on to the explorer.
+void Feed(const RunLog& log, size_t* next, Explorer* explorer) {
+  for (; *next < log.order.size(); ++*next) {
+    const RunLog::MessageRef& ref = log.order[*next];
+    switch (ref.type) {
+      case RunLog::MessageType::kOdometry:
+        explorer->AddOdometry(log.odometry[ref.index]);
+        break;
+      case RunLog::MessageType::kLaser:
+        explorer->AddScan(log.scans[ref.index]);
+        break;
+      case RunLog::MessageType::kDetection:
+        explorer->AddDetection(log.detections[ref.index]);
+        break;
+      case RunLog::MessageType::kImage:
+      case RunLog::MessageType::kTruePose:
+        break;
+    }
+  }
+}
+
+}  // namespace
+
+TruthScorer::TruthScorer(const World& world) : world_(world) {
+  const OccupancyMap& m = world.map;
+  if (m.empty()) throw InputError("world '" + world.name + "': empty map");
+  reachable_.assign(static_cast<size_t>(m.width()) * static_cast<size_t>(m.height()), 0);
+  const CellIndex start = m.geometry().WorldToCell(world.start_pose_map_robot.translation());
+  if (!m.geometry().Contains(start) || !m.IsFree(start)) return;
+  std::deque<CellIndex> open{start};
+  reachable_[m.geometry().Index(start)] = 1;
+  size_t count = 1;
+  while (!open.empty()) {
+    const CellIndex c = open.front();
+    open.pop_front();
+    const CellIndex next[4] = {{c.x + 1, c.y}, {c.x - 1, c.y}, {c.x, c.y + 1}, {c.x, c.y - 1}};
+    for (const CellIndex& n : next) {
+      if (!m.geometry().Contains(n) || !m.IsFree(n)) continue;
+      uint8_t& r = reachable_[m.geometry().Index(n)];
+      if (r != 0) continue;
+      r = 1;
+      ++count;
+      open.push_back(n);
+    }
+  }
+  reachable_area_m2_ = static_cast<double>(count) * m.geometry().CellArea();
+}
+
+GroundTruthScore TruthScorer::Score(const Explorer& explorer, const Pose2& true_pose) const {
+  GroundTruthScore s;
+  s.reachable_area_m2 = reachable_area_m2_;
+  const OccupancyMap& truth = world_.map;
+  const GridGeometry& g = truth.geometry();
+  if (explorer.rbpf().initialized()) {
+    const grid::OccupancyGrid& map = explorer.BestMap();
+    size_t explored = 0;
+    for (int y = 0; y < g.height; ++y) {
+      for (int x = 0; x < g.width; ++x) {
+        const CellIndex c{x, y};
+        if (reachable_[g.Index(c)] == 0) continue;
+        const CellIndex e = map.WorldToCell(g.CellCenter(c));
+        explored += map.IsKnown(e) && map.IsFree(e) ? 1 : 0;
+      }
+    }
+    s.explored_area_m2 = static_cast<double>(explored) * g.CellArea();
+    s.explored_fraction = reachable_area_m2_ > 0 ? s.explored_area_m2 / reachable_area_m2_ : 0.0;
+    // Map error: known cells the estimate classifies against the truth (an
+    // occupied estimate is right within one true cell of a true wall).
+    CellIndex lo, hi;
+    size_t classified = 0, wrong = 0;
+    if (map.Bounds(&lo, &hi)) {
+      for (int y = lo.y; y <= hi.y; ++y) {
+        for (int x = lo.x; x <= hi.x; ++x) {
+          const CellIndex e{x, y};
+          const bool occ = map.IsOccupied(e), fr = map.IsFree(e);
+          if (!occ && !fr) continue;
+          const CellIndex t = g.WorldToCell(map.CellCenter(e));
+          if (!g.Contains(t)) {
+            ++classified;
+            ++wrong;  // the estimate claims space outside the building
+            continue;
+          }
+          ++classified;
+          if (fr) {
+            wrong += truth.IsOccupied(t) ? 1 : 0;
+          } else {
+            bool near_wall = false;
+            for (int dy = -1; dy <= 1 && !near_wall; ++dy)
+              for (int dx = -1; dx <= 1 && !near_wall; ++dx) {
+                const CellIndex n{t.x + dx, t.y + dy};
+                near_wall = g.Contains(n) && truth.IsOccupied(n);
+              }
+            wrong += near_wall ? 0 : 1;
+          }
+        }
+      }
+    }
+    s.known_cells = static_cast<int>(classified);
+    s.map_error = classified > 0 ? static_cast<double>(wrong) / classified : 0.0;
+  }
+  const Pose2 est = explorer.EstimatedPose();
+  s.pose_error_m = (est.translation() - true_pose.translation()).norm();
+  s.pose_error_rad = std::abs(NormalizeAngle(est.yaw - true_pose.yaw));
+  std::vector<double> et, er;
+  for (const std::string& id : explorer.ekf().MappedCameraIds()) {
+    const CameraSpec* spec = world_.FindCamera(id);
+    if (spec == nullptr) continue;
+    const Pose3 p = explorer.ekf().camera_pose(id);
+    et.push_back((p.translation() - spec->pose_map_camera.translation()).norm());
+    er.push_back(RotationAngleBetween(p.linear(), spec->pose_map_camera.linear()));
+  }
+  s.cameras_mapped = static_cast<int>(et.size());
+  s.camera_median_error_m = Median(et);
+  s.camera_median_error_rad = Median(er);
+  return s;
+}
+
+LoopResult RunExploration(const World& world, sim::Simulator* sim, Explorer* explorer,
+                          const LoopOptions& options) {
+  LoopResult result;
+  const TruthScorer scorer(world);
+  size_t next = 0;
+  // Look around first: three turns of 120 degrees.
+  const Pose2 p0 = sim->true_pose();
+  std::vector<Waypoint> spin;
+  for (int k = 1; k <= 3; ++k) {
+    spin.push_back({p0.translation(), NormalizeAngle(p0.yaw + k * 2.0 * M_PI / 3.0)});
+  }
+  sim->DrivePath(spin);
+  Feed(sim->log(), &next, explorer);
+
+  int failures = 0;
+  while (true) {
+    if (options.stop != nullptr && options.stop->load()) {
+      result.stop_reason = "interrupted";
+      break;
+    }
+    if (sim->distance_travelled_m() >= options.max_distance_m) {
+      result.stop_reason = "distance limit reached";
+      break;
+    }
+    if (static_cast<int>(result.records.size()) >= options.max_decisions) {
+      result.stop_reason = "decision limit reached";
+      break;
+    }
+    DecisionRecord rec;
+    rec.index = static_cast<int>(result.records.size());
+    rec.decision = explorer->Decide();
+    rec.time_s = sim->time_s();
+    rec.distance_m = sim->distance_travelled_m();
+    rec.estimated_pose = explorer->EstimatedPose();
+    rec.true_pose = sim->true_pose();
+    rec.map_entropy = explorer->rbpf().MapEntropy();
+    rec.trajectory_entropy = explorer->rbpf().TrajectoryEntropy();
+    const camnet::Uncertainty cam = explorer->ekf().CameraMapUncertainty();
+    rec.camera_trace = cam.trace;
+    rec.camera_entropy = cam.entropy_nats;
+    rec.truth = scorer.Score(*explorer, sim->true_pose());
+    if (options.on_decision) options.on_decision(rec);
+    result.records.push_back(rec);
+    const Decision& d = result.records.back().decision;
+    if (d.done) {
+      result.finished = true;
+      result.stop_reason = d.reason;
+      break;
+    }
+    const CandidateAction& a = *d.choice();
+    // The plan, moved by the estimate error, as waypoints every ~1 m.
+    const Pose2 correction = sim->true_pose() * explorer->EstimatedPose().Inverse();
+    std::vector<Waypoint> waypoints;
+    double along = 0.0, since = 0.0;
+    const auto& poses = a.path.poses_map_robot;
+    for (size_t k = 1; k < poses.size(); ++k) {
+      const double step = (poses[k].translation() - poses[k - 1].translation()).norm();
+      along += step;
+      since += step;
+      const bool last = k + 1 == poses.size() || along >= options.max_execution_m;
+      if (since >= 1.0 || last) {
+        const Pose2 w = correction * poses[k];
+        waypoints.push_back({w.translation(), std::nullopt});
+        since = 0.0;
+      }
+      if (along >= options.max_execution_m) break;
+    }
+    // The plan's final heading (an exploration action faces its frontier).
+    if (!waypoints.empty() && along < options.max_execution_m) {
+      waypoints.back().yaw_rad = (correction * poses.back()).yaw;
+    }
+    const double distance_before = sim->distance_travelled_m();
+    const double yaw_before = sim->true_pose().yaw;
+    bool failed = false;
+    try {
+      sim->DrivePath(waypoints);
+    } catch (const InputError&) {
+      failed = true;  // the segment into a wall was refused; what was driven stays
+    }
+    Feed(sim->log(), &next, explorer);
+    // An action that moved the robot neither along nor around is not worth
+    // choosing again (the goal is where the robot already is).
+    const bool moved = sim->distance_travelled_m() - distance_before > 0.05 ||
+                       std::abs(NormalizeAngle(sim->true_pose().yaw - yaw_before)) > 0.05;
+    if (!moved) failed = true;
+    if (failed) {
+      explorer->ReportUnreachable(a.goal);
+      if (++failures >= options.max_consecutive_failures) {
+        result.stop_reason = "the robot could not follow " + std::to_string(failures) +
+                             " plans in a row (estimate far from the truth)";
+        break;
+      }
+    } else {
+      failures = 0;
+    }
+  }
+  result.final_score = scorer.Score(*explorer, sim->true_pose());
+  result.distance_m = sim->distance_travelled_m();
+  result.time_s = sim->time_s();
+  return result;
+}
+
+}  // namespace sightline::exploration

@@ -1,0 +1,87 @@
+// The online loop in simulation: simulator -> filters -> strategy -> path ->
+// simulator, until the strategy says done or a limit is hit. The chosen path
+// is planned in the estimated map frame; the simulated robot follows it
+// relative to where it believes it is (the plan is moved by the current
+// estimate error, as a path-following controller on the estimate would), so
+// a wrong estimate can drive it into a wall: the simulator refuses that
+// segment, the goal is reported unreachable and the loop decides again.
+#ifndef SIGHTLINE_EXPLORATION_EXPLORER_EXPLORATION_LOOP_H_
+#define SIGHTLINE_EXPLORATION_EXPLORER_EXPLORATION_LOOP_H_
+
+#include <atomic>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "exploration/explorer/explorer.h"
+#include "frontends/sensors/world.h"
+#include "frontends/sim/simulator.h"
+
+namespace sightline::exploration {
+
+// Map and camera quality against the world's ground truth.
+struct GroundTruthScore {
+  double explored_fraction = 0.0;  // of the free area reachable from the start, known free
+  double explored_area_m2 = 0.0;
+  double reachable_area_m2 = 0.0;
+  double map_error = 0.0;  // fraction of known cells classified against the truth
+  int known_cells = 0;
+  double pose_error_m = 0.0;  // best particle vs true pose now
+  double pose_error_rad = 0.0;
+  int cameras_mapped = 0;
+  double camera_median_error_m = 0.0;
+  double camera_median_error_rad = 0.0;
+};
+
+// The reachable free area of the world (flood fill from the start pose over
+// cells the robot disc fits in), computed once per world.
+class TruthScorer {
+ public:
+  explicit TruthScorer(const World& world);
+  GroundTruthScore Score(const Explorer& explorer, const Pose2& true_pose) const;
+  double reachable_area_m2() const { return reachable_area_m2_; }
+
+ private:
+  const World& world_;
+  std::vector<uint8_t> reachable_;  // per cell of world.map
+  double reachable_area_m2_ = 0.0;
+};
+
+struct DecisionRecord {
+  int index = 0;
+  double time_s = 0.0;
+  double distance_m = 0.0;
+  Pose2 estimated_pose;  // best particle, at the decision
+  Pose2 true_pose;
+  double map_entropy = 0.0;
+  double trajectory_entropy = 0.0;
+  double camera_trace = 0.0;
+  double camera_entropy = 0.0;
+  GroundTruthScore truth;
+  Decision decision;
+};
+
+struct LoopOptions {
+  double max_distance_m = 2000.0;
+  int max_decisions = 400;
+  double max_execution_m = 8.0;  // drive at most this much of a plan before deciding again
+  int max_consecutive_failures = 20;
+  const std::atomic<bool>* stop = nullptr;                 // Ctrl-C
+  std::function<void(const DecisionRecord&)> on_decision;  // progress, CSV rows
+};
+
+struct LoopResult {
+  std::vector<DecisionRecord> records;
+  std::string stop_reason;
+  bool finished = false;  // the strategy said done
+  GroundTruthScore final_score;
+  double distance_m = 0.0;
+  double time_s = 0.0;
+};
+
+LoopResult RunExploration(const World& world, sim::Simulator* simulator, Explorer* explorer,
+                          const LoopOptions& options);
+
+}  // namespace sightline::exploration
+
+#endif  // SIGHTLINE_EXPLORATION_EXPLORER_EXPLORATION_LOOP_H_

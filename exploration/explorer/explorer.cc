@@ -1,0 +1,135 @@
+#include "exploration/explorer/explorer.h"
+
+#include <chrono>
+
+#include "estimation/geometry/error.h"
+
+namespace sightline::exploration {
+
+namespace {
+camnet::CameraNetworkEkfOptions EkfOptionsFor(const ExplorerOptions& o) {
+  camnet::CameraNetworkEkfOptions e = o.ekf;
+  if (o.ekf_motion == ExplorerOptions::EkfMotion::kRbpfCorrected) {
+    for (size_t i = 0; i < 4; ++i) e.odometry_noise.alphas[i] = o.corrected_motion_alphas[i];
+  }
+  return e;
+}
+}  // namespace
+
+Explorer::Explorer(const ExplorerOptions& options, const TargetModel& target,
+                   const std::vector<camnet::NetworkCamera>& cameras,
+                   const Pose2& initial_pose_map_robot, uint64_t seed)
+    : options_(options),
+      rbpf_(options_.rbpf, MixSeed(seed ^ 0x7262u)),
+      ekf_(EkfOptionsFor(options_), target, cameras, initial_pose_map_robot),
+      strategy_(MakeStrategy(options_.strategy_name, options_.strategy)),
+      unreachable_(options_.unreachable_radius_m),
+      rng_(MixSeed(seed ^ 0x6578u)),
+      start_(initial_pose_map_robot),
+      last_odometry_(initial_pose_map_robot),
+      last_ekf_motion_(initial_pose_map_robot) {}
+
+void Explorer::AddOdometry(const OdometryReading& odometry) {
+  FlushDetections();
+  if (!odometry.pose_odom_robot.IsFinite()) {
+    throw InputError("odometry at t=" + std::to_string(odometry.time_s) + ": non-finite pose");
+  }
+  const Pose2 previous_odometry = last_odometry_;
+  last_odometry_ = odometry.pose_odom_robot;
+  if (options_.ekf_motion == ExplorerOptions::EkfMotion::kRbpfCorrected) {
+    const Pose2 now = rbpf_.initialized() ? EstimatedPose() : last_odometry_;
+    if (have_odometry_) ekf_.Predict(last_ekf_motion_, now);
+    last_ekf_motion_ = now;
+  } else if (have_odometry_) {
+    ekf_.Predict(previous_odometry, last_odometry_);
+  }
+  have_odometry_ = true;
+}
+
+void Explorer::AddScan(const LaserScan& scan) {
+  FlushDetections();
+  rbpf_.AddScan(scan);
+}
+
+void Explorer::AddDetection(const TargetDetection& d) {
+  if (!pending_tags_.empty() && (d.camera_id != pending_camera_ || d.time_s != pending_time_s_)) {
+    FlushDetections();
+  }
+  pending_camera_ = d.camera_id;
+  pending_time_s_ = d.time_s;
+  pending_tags_.push_back({d.tag_id, d.corners_px});
+}
+
+void Explorer::FlushDetections() {
+  if (pending_tags_.empty()) return;
+  const camnet::UpdateReport r = ekf_.Update(pending_camera_, pending_tags_);
+  ++outcomes_[camnet::OutcomeName(r.outcome)];
+  pending_tags_.clear();
+}
+
+Pose2 Explorer::EstimatedPose() const {
+  if (!rbpf_.initialized()) return last_odometry_;
+  const rbpf::Particle& best = rbpf_.particles()[static_cast<size_t>(rbpf_.BestParticleIndex())];
+  return best.pose * Between(rbpf_.last_update_odometry(), last_odometry_);
+}
+
+const grid::OccupancyGrid& Explorer::BestMap() const {
+  if (!rbpf_.initialized()) throw InputError("the explorer has no scan yet: no map");
+  return rbpf_.particles()[static_cast<size_t>(rbpf_.BestParticleIndex())].map;
+}
+
+void Explorer::ReportUnreachable(const Eigen::Vector2d& goal) { unreachable_.Add(goal); }
+
+Decision Explorer::Decide() {
+  const auto t0 = std::chrono::steady_clock::now();
+  FlushDetections();
+  ++decisions_;
+  Decision decision;
+  if (!rbpf_.initialized()) {
+    decision.done = true;
+    decision.reason = "no laser scan received yet";
+    return decision;
+  }
+  const int best = rbpf_.BestParticleIndex();
+  const grid::OccupancyGrid& map = rbpf_.particles()[static_cast<size_t>(best)].map;
+  ExplorationState state;
+  state.map = &map;
+  state.robot = EstimatedPose();
+  state.start = start_;
+  for (const rbpf::TrajectoryNode& n : rbpf_.Trajectory(best)) state.trajectory.push_back(n.pose);
+  for (const std::string& id : ekf_.MappedCameraIds()) {
+    MappedCameraView v;
+    v.id = id;
+    v.pose_map_camera = ekf_.camera_pose(id);
+    v.detections = ekf_.num_detections(id);
+    for (const camnet::NetworkCamera& c : ekf_.network()) {
+      if (c.id == id) v.max_range_m = c.max_detection_range_m;
+    }
+    state.cameras.push_back(v);
+  }
+  std::unique_ptr<planning::CostMap> costmap;
+  std::unique_ptr<planning::CostField> field;
+  try {
+    costmap = std::make_unique<planning::CostMap>(map, options_.costmap);
+    field = std::make_unique<planning::CostField>(*costmap, state.robot.translation());
+  } catch (const InputError& e) {
+    decision.done = true;
+    decision.reason = std::string("cannot plan on the map: ") + e.what();
+    return decision;
+  }
+  state.costmap = costmap.get();
+  state.field = field.get();
+  state.frontiers = planning::FindFrontiers(map, *costmap, options_.frontiers);
+
+  DecisionContext ctx;
+  ctx.state = &state;
+  ctx.candidates = GenerateCandidates(state, options_.candidates, &unreachable_);
+  ctx.beliefs = {&rbpf_, &ekf_};
+  ctx.ekf = &ekf_;
+  ctx.rng = rng_.Fork(static_cast<uint64_t>(decisions_));
+  decision = strategy_->Decide(ctx);
+  decision.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return decision;
+}
+
+}  // namespace sightline::exploration

@@ -1,0 +1,122 @@
+// The exploration decision step as a library: feed it what the robot senses
+// (odometry, laser scans, camera detections of its target), ask it where to
+// drive next. The simulator loop (exploration_loop.h) is one driver; a real
+// robot is another (DESIGN.md: the simulator feeds the same sensor types a
+// robot driver would).
+//
+//   Explorer explorer(options, target, cameras, initial_pose, seed);
+//   explorer.AddOdometry(odom);  explorer.AddScan(scan);  explorer.AddDetection(d);
+//   Decision d = explorer.Decide();           // d.choice()->path, or d.done
+//   explorer.ReportUnreachable(goal);         // when the robot could not get there
+//
+// Internally: the RBPF grid mapper (estimation/rbpf) on the scans, the
+// camera-network EKF (estimation/camnet) on odometry and detections, the
+// costmap / planner / frontiers (exploration/planning) on the best particle's
+// map, candidate actions (candidates.h) and the strategy (strategies.h).
+#ifndef SIGHTLINE_EXPLORATION_EXPLORER_EXPLORER_H_
+#define SIGHTLINE_EXPLORATION_EXPLORER_EXPLORER_H_
+
+#include <array>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "estimation/camnet/camera_network_ekf.h"
+#include "estimation/rbpf/rbpf.h"
+#include "exploration/explorer/candidates.h"
+#include "exploration/explorer/strategies.h"
+#include "exploration/planning/costmap.h"
+#include "exploration/planning/frontiers.h"
+#include "frontends/sensors/robot_model.h"
+#include "frontends/sensors/sensor_data.h"
+
+namespace sightline::exploration {
+
+// The EKF as exploration uses it: its Belief entropy is the camera map's
+// (the RBPF's trajectory entropy carries the robot's pose uncertainty).
+inline camnet::CameraNetworkEkfOptions ExplorationEkfOptions() {
+  camnet::CameraNetworkEkfOptions o;
+  o.belief_entropy = camnet::CameraNetworkEkfOptions::BeliefEntropy::kCameraMap;
+  return o;
+}
+
+inline planning::FrontierOptions ExplorationFrontierOptions() {
+  planning::FrontierOptions o;
+  o.goal_search_margin_m = 2.0;
+  return o;
+}
+
+struct ExplorerOptions {
+  rbpf::RbpfOptions rbpf;
+  camnet::CameraNetworkEkfOptions ekf = ExplorationEkfOptions();
+  planning::CostMapOptions costmap;
+  // Goals up to 2 m from their frontier: where the robot stopped, cells seen
+  // once (p = 0.4, not yet free) form a band the planner does not enter.
+  planning::FrontierOptions frontiers = ExplorationFrontierOptions();
+  CandidateOptions candidates;
+  StrategyOptions strategy;
+  std::string strategy_name = "infogain";
+  double unreachable_radius_m = 1.0;  // goals within this of a failed one are not offered
+  // The EKF's motion input: the wheel odometry, or the RBPF's corrected
+  // pose (best particle at its last update plus the odometry since; what
+  // `sightline calibrate --trajectory` does offline) with its own, much
+  // smaller noise (Table 5.6 alphas per odometry increment). Wheel odometry
+  // drifts by metres over a building, and every camera mapped from a drifted
+  // pose inherits the drift.
+  enum class EkfMotion { kOdometry, kRbpfCorrected };
+  EkfMotion ekf_motion = EkfMotion::kRbpfCorrected;
+  std::array<double, 4> corrected_motion_alphas{1e-5, 1e-7, 1e-4, 1e-6};
+};
+
+class Explorer {
+ public:
+  // Throws InputError for invalid options, an unknown strategy or cameras
+  // the EKF rejects.
+  Explorer(const ExplorerOptions& options, const TargetModel& target,
+           const std::vector<camnet::NetworkCamera>& cameras, const Pose2& initial_pose_map_robot,
+           uint64_t seed);
+
+  void AddOdometry(const OdometryReading& odometry);
+  void AddScan(const LaserScan& scan);
+  // Consecutive detections of one camera at one time form one EKF update.
+  void AddDetection(const TargetDetection& detection);
+
+  // The next action (or done). Never throws for an empty or tiny map: it
+  // answers done with the reason.
+  Decision Decide();
+  // The robot could not reach this goal: it is not offered again.
+  void ReportUnreachable(const Eigen::Vector2d& goal);
+
+  // The best particle's pose now (its last update plus the odometry since).
+  Pose2 EstimatedPose() const;
+  const grid::OccupancyGrid& BestMap() const;
+  const rbpf::RbpfMapper& rbpf() const { return rbpf_; }
+  const camnet::CameraNetworkEkf& ekf() const { return ekf_; }
+  const ExplorerOptions& options() const { return options_; }
+  int num_decisions() const { return decisions_; }
+  // How many EKF updates were rejected (gated or invalid), by outcome name.
+  const std::map<std::string, int>& detection_outcomes() const { return outcomes_; }
+
+ private:
+  void FlushDetections();
+
+  ExplorerOptions options_;
+  rbpf::RbpfMapper rbpf_;
+  camnet::CameraNetworkEkf ekf_;
+  std::unique_ptr<Strategy> strategy_;
+  planning::UnreachableGoals unreachable_;
+  Rng rng_;
+  Pose2 start_;
+  bool have_odometry_ = false;
+  Pose2 last_odometry_;
+  Pose2 last_ekf_motion_;  // the pose the EKF last predicted to
+  std::string pending_camera_;
+  double pending_time_s_ = 0.0;
+  std::vector<camnet::TagObservation> pending_tags_;
+  std::map<std::string, int> outcomes_;
+  int decisions_ = 0;
+};
+
+}  // namespace sightline::exploration
+
+#endif  // SIGHTLINE_EXPLORATION_EXPLORER_EXPLORER_H_

@@ -1,0 +1,78 @@
+// Exploration strategies behind one interface. Each decision gets the
+// candidate actions (candidates.h) and the beliefs; a strategy picks one or
+// says exploration is done.
+//  - infogain: E[U(a)] = E[I(a)] - alpha * cost(a), argmax (Stachniss et al.
+//    2005, Eq. 21-22), E[I] summed over both filters through the Belief
+//    interface (information_gain.h). Termination (their Sec. V): once no
+//    reachable unknown area is left, only pose-improving actions compete,
+//    and exploration ends when none has a positive expected utility (or
+//    after max_final_actions of them).
+//  - nearest-frontier: the cheapest exploration action (Yamauchi 1997).
+//  - dfs: the most recently discovered frontier (depth first; Meger et al.
+//    2008's depth-first baseline on a grid map).
+//  - return-to-origin / return-to-nearest: an exploration action, then back to
+//    the start / to the nearest mapped camera's view, alternately (Meger's
+//    baselines that relocalize after every new place).
+//  - astar: Meger's adaptive heuristic: the next frontier in breadth-first
+//    (discovery) order, reached by the route through mapped camera views that
+//    minimizes alpha*length/maxdist + (1-alpha)*trace(P)/maxuncert.
+#ifndef SIGHTLINE_EXPLORATION_EXPLORER_STRATEGIES_H_
+#define SIGHTLINE_EXPLORATION_EXPLORER_STRATEGIES_H_
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "estimation/belief/belief.h"
+#include "estimation/camnet/camera_network_ekf.h"
+#include "estimation/geometry/random.h"
+#include "exploration/explorer/candidates.h"
+
+namespace sightline::exploration {
+
+struct StrategyOptions {
+  double alpha = 0.5;  // infogain: nats per unit of path cost; astar: Meger's alpha in [0, 1]
+  int gain_samples = 1;
+  int threads = 0;  // candidate evaluation; <= 0: all cores
+  int max_final_actions = 3;
+  double frontier_match_m = 1.5;  // a frontier keeps its discovery order within this
+};
+
+struct Decision {
+  bool done = false;
+  std::string reason;  // why this action, or why exploration ended
+  std::vector<CandidateAction> candidates;
+  int chosen = -1;  // index into candidates
+  double seconds = 0.0;
+  const CandidateAction* choice() const {
+    return chosen >= 0 ? &candidates[static_cast<size_t>(chosen)] : nullptr;
+  }
+};
+
+struct DecisionContext {
+  const ExplorationState* state = nullptr;
+  std::vector<CandidateAction> candidates;
+  std::vector<const Belief*> beliefs;             // the filters, for E[I]
+  const camnet::CameraNetworkEkf* ekf = nullptr;  // astar's route uncertainty
+  Rng rng{1};
+};
+
+class Strategy {
+ public:
+  virtual ~Strategy() = default;
+  virtual std::string Name() const = 0;
+  virtual Decision Decide(DecisionContext& context) = 0;
+};
+
+// Throws InputError for an unknown name (the message lists the valid ones).
+std::unique_ptr<Strategy> MakeStrategy(const std::string& name, const StrategyOptions& options);
+std::vector<std::string> StrategyNames();
+
+// E[I] and utility (gain - alpha * cost) of every candidate, in parallel;
+// deterministic for the context's rng whatever the thread count.
+void EvaluateCandidates(DecisionContext& context, const StrategyOptions& options,
+                        std::vector<CandidateAction>* candidates);
+
+}  // namespace sightline::exploration
+
+#endif  // SIGHTLINE_EXPLORATION_EXPLORER_STRATEGIES_H_

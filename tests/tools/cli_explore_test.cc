@@ -1,0 +1,82 @@
+// `sightline explore` driven in-process on the small shipped worlds.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "tests/support/cli_runner.h"
+#include "tests/support/test_support.h"
+#include "tools/sightline/command.h"
+
+namespace sightline::cli {
+namespace {
+
+std::vector<std::string> ReadLines(const std::string& path) {
+  std::ifstream in(path);
+  std::vector<std::string> lines;
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  return lines;
+}
+
+TEST(CliExplore, WritesEverythingForAShortNearestFrontierRun) {
+  const std::string out = testing::ScratchDir() + "/explore";
+  const testing::CliResult r =
+      testing::RunCli({"explore", "--world", testing::DataPath("worlds/corridor/world.yaml"),
+                       "--strategy", "nearest-frontier", "--max-decisions", "4", "--particles", "5",
+                       "--seed", "2", "--out", out});
+  ASSERT_EQ(r.code, kExitOk) << r.err;
+  std::ifstream in(out + "/summary.json");
+  const nlohmann::json s = nlohmann::json::parse(in);
+  EXPECT_EQ(s["strategy"], "nearest-frontier");
+  EXPECT_EQ(s["decisions"], 4);
+  EXPECT_EQ(s["stop_reason"], "decision limit reached");
+  EXPECT_GT(s["distance_m"].get<double>(), 2.0);
+  const double explored = s["explored_fraction"].get<double>();
+  EXPECT_GT(explored, 0.05);
+  EXPECT_LE(explored, 1.0);
+  // One CSV row per decision, the header included; candidates name a choice.
+  const std::vector<std::string> decisions = ReadLines(out + "/decisions.csv");
+  ASSERT_EQ(decisions.size(), 5u);
+  EXPECT_NE(decisions[1].find("exploration"), std::string::npos) << decisions[1];
+  const std::vector<std::string> candidates = ReadLines(out + "/candidates.csv");
+  ASSERT_GE(candidates.size(), 5u);
+  int chosen = 0;
+  for (size_t i = 1; i < candidates.size(); ++i) chosen += candidates[i].back() == '1' ? 1 : 0;
+  EXPECT_EQ(chosen, 4);
+  for (const char* f :
+       {"map.yaml", "map.pgm", "trajectory_true.tum", "trajectory_estimated.tum", "cameras.yaml"}) {
+    EXPECT_TRUE(std::ifstream(out + "/" + f).good()) << f;
+  }
+  // The explored fraction only grows.
+  double last = 0.0;
+  for (size_t i = 1; i < decisions.size(); ++i) {
+    std::vector<std::string> cols;
+    std::string col;
+    std::istringstream row(decisions[i]);
+    while (std::getline(row, col, ',')) cols.push_back(col);
+    ASSERT_GT(cols.size(), 9u);
+    const double f = std::stod(cols[9]);
+    EXPECT_GE(f, last - 0.01);
+    last = f;
+  }
+}
+
+TEST(CliExplore, UnknownStrategyIsAUsageError) {
+  const testing::CliResult r =
+      testing::RunCli({"explore", "--world", testing::DataPath("worlds/corridor/world.yaml"),
+                       "--strategy", "random-walk", "--out", testing::ScratchDir() + "/x"});
+  EXPECT_EQ(r.code, kExitUsage);
+  EXPECT_NE(r.err.find("random-walk"), std::string::npos) << r.err;
+}
+
+TEST(CliExplore, MalformedWorldNamesTheFile) {
+  const std::string world = testing::WriteScratchFile("bad_world.yaml", "robot: [1, 2\n");
+  const testing::CliResult r =
+      testing::RunCli({"explore", "--world", world, "--out", testing::ScratchDir() + "/y"});
+  EXPECT_EQ(r.code, kExitInputError);
+  EXPECT_NE(r.err.find("bad_world.yaml"), std::string::npos) << r.err;
+}
+
+}  // namespace
+}  // namespace sightline::cli
