@@ -34,9 +34,12 @@ class Se2Manifold final : public ceres::Manifold {
 };
 
 // R^3 x SO(3) on [t, q]: the translation is additive, the quaternion moves by
-// Ceres' EigenQuaternionManifold (q <- Exp(d_rot) * q, d_rot in the world
-// frame). The tangent is [d_t, d_rot], which is also the order of the
-// marginal covariances the smoother reports for SE(3) blocks.
+// Ceres' EigenQuaternionManifold, q <- [cos|d|, sin|d| d/|d|] * q: a
+// world-frame (left) turn by the angle 2|d| about d, i.e. by the rotation
+// vector 2d (Ceres' tangent is half the rotation vector). The tangent is
+// [d_t, d], the order of the marginal covariances the smoother reports for
+// SE(3) blocks, which PoseGraphSmoother::ComputeCovariances scales to the
+// rotation vector 2d.
 using Se3Manifold =
     ceres::ProductManifold<ceres::EuclideanManifold<3>, ceres::EigenQuaternionManifold>;
 

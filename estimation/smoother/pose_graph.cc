@@ -226,6 +226,7 @@ SmootherSummary PoseGraphSmoother::Solve(const SmootherOptions& options) {
   so.parameter_tolerance = options.parameter_tolerance;
   so.minimizer_progress_to_stdout = options.verbose;
   so.logging_type = options.verbose ? ceres::PER_MINIMIZER_ITERATION : ceres::SILENT;
+  so.use_nonmonotonic_steps = options.use_nonmonotonic_steps;
 
   ceres::Solver::Summary summary;
   const auto start = std::chrono::steady_clock::now();
@@ -301,7 +302,14 @@ bool PoseGraphSmoother::ComputeCovariances(const std::vector<int>& ids,
     const int n = b.is_se3 ? 6 : 3;
     Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> c(n, n);
     covariance.GetCovarianceBlockInTangentSpace(b.x.data(), b.x.data(), c.data());
-    (*covariances)[id] = c;
+    Eigen::MatrixXd out = c;
+    if (b.is_se3) {
+      // EigenQuaternionManifold's tangent d turns by |2 d| (manifolds.h):
+      // the rotation vector is 2 d.
+      out.bottomRows<3>() *= 2.0;
+      out.rightCols<3>() *= 2.0;
+    }
+    (*covariances)[id] = out;
   }
   return true;
 }

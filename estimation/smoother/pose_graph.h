@@ -60,6 +60,11 @@ struct SmootherOptions {
   // unanchored graph is solved as it is (its gauge freedom then makes the
   // normal equations singular).
   bool fix_gauge_if_free = true;
+  // Ceres' non-monotonic trust region (accepts steps that raise the cost a
+  // little): on a long, curved valley of the cost, such as a dead-reckoned
+  // chain whose heading only the cameras pin down, where monotonic
+  // Levenberg-Marquardt crawls with many small steps.
+  bool use_nonmonotonic_steps = false;
   bool verbose = false;  // Ceres' per-iteration log on stdout
 
   // Returns false and says why in 'error' when an option is out of range.
@@ -128,7 +133,9 @@ class PoseGraphSmoother {
   std::vector<int> ids() const;
 
   // Marginal covariances of the listed poses in their tangent spaces
-  // (manifolds.h: [x, y, yaw] for SE(2), [t, world-frame rotation] for SE(3)),
+  // (manifolds.h): [x, y, yaw] for SE(2); for SE(3) [dt, dw] with the
+  // rotation R = Exp(dw) R^, dw a world-frame rotation vector (the Ceres
+  // tangent scaled by 2, see manifolds.h),
   // by ceres::Covariance (SuiteSparse QR, so rank deficiency is detected).
   // Returns false and says why in 'error' (e.g. an unanchored graph).
   bool ComputeCovariances(const std::vector<int>& ids, std::map<int, Eigen::MatrixXd>* covariances,

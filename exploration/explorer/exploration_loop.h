@@ -64,7 +64,10 @@ struct DecisionRecord {
 struct LoopOptions {
   double max_distance_m = 2000.0;
   int max_decisions = 400;
-  double max_execution_m = 8.0;  // drive at most this much of a plan before deciding again
+  // Drive at most this much of a plan before deciding again. Default: the
+  // whole plan, as Stachniss et al. execute the chosen action; re-deciding
+  // half way lets a greedy strategy flip between two far goals.
+  double max_execution_m = 1e9;
   int max_consecutive_failures = 20;
   const std::atomic<bool>* stop = nullptr;                 // Ctrl-C
   std::function<void(const DecisionRecord&)> on_decision;  // progress, CSV rows

@@ -4,3 +4,5 @@ sightline_add_test(cli_calibrate_test cli_calibrate_test.cc DEPS sightline::cli 
 sightline_add_test(cli_vision_test cli_vision_test.cc DEPS sightline::cli sightline_cli_test_support)
 sightline_add_test(cli_explore_test cli_explore_test.cc DEPS sightline::cli sightline_cli_test_support)
 sightline_add_test(cli_report_test cli_report_test.cc DEPS sightline::cli sightline_cli_test_support)
+sightline_add_test(cli_crosscheck_test cli_crosscheck_test.cc DEPS sightline::cli sightline::io sightline_cli_test_support)
+sightline_add_test(cli_report_explore_test cli_report_explore_test.cc DEPS sightline::cli sightline_cli_test_support)

@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "tests/support/cli_runner.h"
+#include "tests/support/report_files.h"
 #include "tests/support/test_support.h"
 #include "tools/sightline/command.h"
 
@@ -26,45 +27,9 @@ using testing::RunCli;
 const std::vector<std::string> kSmall = {"--suite", "meger2008",   "--sizes",
                                          "5,10",    "--instances", "3"};
 
-std::string Read(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-struct Csv {
-  std::vector<std::string> header;
-  std::vector<std::map<std::string, std::string>> rows;
-  double Num(size_t row, const std::string& column) const {
-    const std::string& s = rows[row].at(column);
-    size_t used = 0;
-    const double v = std::stod(s, &used);
-    EXPECT_EQ(used, s.size()) << column << " '" << s << "'";
-    return v;
-  }
-};
-
-Csv ReadCsv(const std::string& path) {
-  std::ifstream in(path);
-  Csv csv;
-  std::string line;
-  while (std::getline(in, line)) {
-    std::vector<std::string> cells;
-    std::stringstream ss(line);
-    for (std::string c; std::getline(ss, c, ',');) cells.push_back(c);
-    if (csv.header.empty()) {
-      csv.header = cells;
-      continue;
-    }
-    EXPECT_EQ(cells.size(), csv.header.size()) << path << ": " << line;
-    std::map<std::string, std::string> row;
-    for (size_t i = 0; i < cells.size() && i < csv.header.size(); ++i)
-      row[csv.header[i]] = cells[i];
-    csv.rows.push_back(row);
-  }
-  return csv;
-}
+using testing::Csv;
+using testing::ReadCsv;
+using testing::ReadText;
 
 std::vector<std::string> With(std::vector<std::string> args, const std::vector<std::string>& more) {
   args.insert(args.begin(), "report");
@@ -100,7 +65,7 @@ TEST_F(ReportCliTest, WritesEveryFileAndAJsonSummary) {
         "summary_exploration.csv", "summary_exploration_by_graph.csv", "suite.json", "report.md"}) {
     EXPECT_TRUE(fs::exists(File(f))) << f;
   }
-  const nlohmann::json suite = nlohmann::json::parse(Read(File("suite.json")));
+  const nlohmann::json suite = nlohmann::json::parse(ReadText(File("suite.json")));
   EXPECT_EQ(suite["version"], SIGHTLINE_VERSION);
   EXPECT_EQ(suite["parameters"]["instance_seeds"], nlohmann::json({1, 2, 3}));
   EXPECT_EQ(suite["parameters"]["sizes"], nlohmann::json({5, 10}));
@@ -210,7 +175,7 @@ TEST_F(ReportCliTest, ExplorationRowsArePlausibleAndOrderTheStrategiesLikeThePap
 
 TEST_F(ReportCliTest, ReportStatesCommandVersionSeedsFindingsAndFigures) {
   ASSERT_EQ(result_->code, 0) << result_->err;
-  const std::string md = Read(File("report.md"));
+  const std::string md = ReadText(File("report.md"));
   EXPECT_NE(md.find("sightline report --suite meger2008 --out " + *dir_ +
                     " --sizes 5,10 "
                     "--instances 3 --threads 2"),
@@ -240,7 +205,7 @@ TEST_F(ReportCliTest, SameResultsWithOneThreadAndShardsMergeIntoTheUnshardedRun)
       RunCli(With(kSmall, {"--out", base + "/one", "--threads", "1", "--no-figures"}));
   ASSERT_EQ(one.code, 0) << one.err;
   for (const char* f : {"single_path.csv", "exploration.csv", "steps.csv"}) {
-    EXPECT_EQ(Read(base + "/one/" + f), Read(File(f))) << f;
+    EXPECT_EQ(ReadText(base + "/one/" + f), ReadText(File(f))) << f;
   }
   for (const char* k : {"1/2", "2/2"}) {
     const std::string out = base + "/shard" + std::string(1, k[0]);
@@ -256,9 +221,9 @@ TEST_F(ReportCliTest, SameResultsWithOneThreadAndShardsMergeIntoTheUnshardedRun)
   for (const char* f :
        {"single_path.csv", "exploration.csv", "steps.csv", "summary_single_path.csv",
         "summary_exploration.csv", "summary_exploration_by_graph.csv"}) {
-    EXPECT_EQ(Read(base + "/merged/" + f), Read(File(f))) << f;
+    EXPECT_EQ(ReadText(base + "/merged/" + f), ReadText(File(f))) << f;
   }
-  EXPECT_NE(Read(base + "/merged/report.md").find("## Findings of the paper, checked"),
+  EXPECT_NE(ReadText(base + "/merged/report.md").find("## Findings of the paper, checked"),
             std::string::npos);
   // A shard missing, or given twice, is an error naming it.
   Result bad = RunCli({"report", "merge", "--out", base + "/bad", base + "/shard1"});
@@ -272,7 +237,7 @@ TEST_F(ReportCliTest, SameResultsWithOneThreadAndShardsMergeIntoTheUnshardedRun)
   EXPECT_EQ(bad.code, kExitInputError);
 }
 
-TEST(ReportCli, BadCommandLinesAndSuitesNotBuiltYet) {
+TEST(ReportCli, BadCommandLines) {
   const std::string out = testing::ScratchDir() + "/x";
   EXPECT_EQ(RunCli({"report", "--suite", "meger2008", "--out", out, "--sizes", "5:x"}).code,
             kExitUsage);
@@ -280,9 +245,6 @@ TEST(ReportCli, BadCommandLinesAndSuitesNotBuiltYet) {
             kExitUsage);
   EXPECT_EQ(RunCli({"report", "--suite", "tetris", "--out", out}).code, kExitUsage);
   EXPECT_EQ(RunCli({"report", "--out", out}).code, kExitUsage);
-  const Result r = RunCli({"report", "--suite", "stachniss2005", "--out", out});
-  EXPECT_EQ(r.code, kExitNotBuilt);
-  EXPECT_NE(r.err.find("not built yet"), std::string::npos);
   EXPECT_EQ(RunCli({"report", "merge", "--out", out}).code, kExitUsage);
 }
 

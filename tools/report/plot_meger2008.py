@@ -12,7 +12,6 @@ Reads DIR/summary_single_path.csv and DIR/summary_exploration.csv (written by
 Error bars are standard errors of the mean. Exit status 3 when matplotlib is
 not available (the command then reports the figures as skipped).
 """
-import csv
 import os
 import sys
 
@@ -25,6 +24,8 @@ except ImportError as e:  # pragma: no cover - depends on the machine
     print(f"matplotlib not available: {e}", file=sys.stderr)
     sys.exit(3)
 
+from plot_common import read, save  # noqa: E402 (after the matplotlib check)
+
 STRATEGY_LABELS = {
     "dfs": "Depth first",
     "return-to-origin": "Return to origin",
@@ -33,10 +34,6 @@ STRATEGY_LABELS = {
 }
 STRATEGY_MARKERS = {"dfs": "o", "return-to-origin": "s", "return-to-nearest": "^", "astar": "D"}
 
-
-def read(path):
-    with open(path, newline="") as f:
-        return list(csv.DictReader(f))
 
 
 def series(rows, key, x, y, e):
@@ -59,12 +56,7 @@ def plot(out_dir, name, groups, labels, markers, xlabel, ylabel, title):
     ax.set_title(title)
     ax.grid(True, alpha=0.3)
     ax.legend()
-    fig.tight_layout()
-    for ext in ("png", "svg"):
-        # SVGs without dates or random ids, so reruns give the same files.
-        meta = {"Date": None} if ext == "svg" else {}
-        fig.savefig(os.path.join(out_dir, f"{name}.{ext}"), dpi=110, metadata=meta)
-    plt.close(fig)
+    save(plt, fig, out_dir, name)
 
 
 def main():

@@ -16,6 +16,8 @@ sightline_add_library(cli
     cmd_crosscheck.cc
     cmd_explore.cc
     cmd_report.cc
+    cmd_report_explore.cc
+    report_common.cc
   DEPS sightline::io sightline::eval sightline::sim sightline::rbpf sightline::camnet sightline::apriltag_frontend sightline::calibration sightline::smoother yaml-cpp CLI11::CLI11 nlohmann_json::nlohmann_json
        $<TARGET_NAME_IF_EXISTS:sightline_planning> $<TARGET_NAME_IF_EXISTS:sightline_graph_exploration>
        $<TARGET_NAME_IF_EXISTS:sightline_exploration>)

@@ -29,6 +29,8 @@
 // intrinsic calibration of frontends/calibration and is not wired in yet:
 // --intrinsics-from-images answers "not built yet" (exit 3), and cameras
 // without intrinsics are reported as 'no_intrinsics'.
+#include "tools/sightline/cmd_calibrate.h"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -56,18 +58,6 @@ namespace {
 constexpr double kRadToDeg = 180.0 / M_PI;
 // Warnings listed one by one in the report (all are counted).
 constexpr size_t kMaxListedWarnings = 1000;
-
-struct CalibrateArgs {
-  std::string log;
-  std::string out;
-  std::string world;
-  double pixel_noise_px = 0.0;  // 0: from the log's PARAMs or the world
-  double gate_probability = 0.9999;
-  bool intrinsics_from_images = false;
-  // Motion input other than the log's odometry (see the top of this file).
-  std::string trajectory;
-  std::vector<double> trajectory_alphas{1e-5, 1e-7, 1e-4, 1e-6};
-};
 
 class Warnings {
  public:
@@ -119,10 +109,24 @@ nlohmann::json UncertaintyJson(const camnet::Uncertainty& u) {
       {"dim", u.dim}, {"trace", u.trace}, {"log_det", u.log_det}, {"entropy_nats", u.entropy_nats}};
 }
 
+}  // namespace
+
 nlohmann::json PoseJson(const Pose3& pose) {
   const std::array<double, 7> f = io::TranslationQuaternionFields(pose);
   return {{"position", {f[0], f[1], f[2]}}, {"quaternion", {f[3], f[4], f[5], f[6]}}};
 }
+
+std::vector<int> DetectionLines(const RunLog& log, const io::CarmenReadReport& read_report) {
+  std::vector<int> lines(log.detections.size(), 0);
+  for (size_t i = 0; i < log.order.size() && i < read_report.message_lines.size(); ++i) {
+    if (log.order[i].type == RunLog::MessageType::kDetection) {
+      lines[log.order[i].index] = read_report.message_lines[i];
+    }
+  }
+  return lines;
+}
+
+namespace {
 
 double Median(std::vector<double> v) {
   if (v.empty()) return 0.0;
@@ -130,13 +134,9 @@ double Median(std::vector<double> v) {
   return 0.5 * (v[(v.size() - 1) / 2] + v[v.size() / 2]);
 }
 
-int RunCalibrate(const CalibrateArgs& args) {
-  if (args.intrinsics_from_images) {
-    std::cerr << "sightline calibrate: --intrinsics-from-images: not built yet (needs the "
-                 "intrinsic calibration of frontends/calibration, issue #4 item 4); give "
-                 "intrinsics in the log's SL_CAMERA lines or with --world\n";
-    return kExitNotBuilt;
-  }
+}  // namespace
+
+CalibrationOutput Calibrate(const CalibrateArgs& args) {
   const auto start = std::chrono::steady_clock::now();
   Warnings warnings;
 
@@ -154,12 +154,7 @@ int RunCalibrate(const CalibrateArgs& args) {
   if (!args.world.empty()) world = io::ReadWorldFile(args.world);
 
   // Where each message is in the file, for the warnings.
-  std::vector<int> detection_line(log.detections.size(), 0);
-  for (size_t i = 0; i < log.order.size() && i < read_report.message_lines.size(); ++i) {
-    if (log.order[i].type == RunLog::MessageType::kDetection) {
-      detection_line[log.order[i].index] = read_report.message_lines[i];
-    }
-  }
+  const std::vector<int> detection_line = DetectionLines(log, read_report);
   const auto where = [&](size_t detection) {
     return args.log + ":" + std::to_string(detection_line[detection]);
   };
@@ -437,7 +432,19 @@ int RunCalibrate(const CalibrateArgs& args) {
       {"files",
        {{"cameras", (out / "cameras.yaml").string()}, {"report", (out / "report.json").string()}}}};
   if (with_truth > 0) summary["errors_vs_truth"] = report["errors_vs_truth"];
-  std::cout << summary.dump(2) << std::endl;
+  return {report, summary};
+}
+
+namespace {
+
+int RunCalibrate(const CalibrateArgs& args) {
+  if (args.intrinsics_from_images) {
+    std::cerr << "sightline calibrate: --intrinsics-from-images: not built yet (needs the "
+                 "intrinsic calibration of frontends/calibration, issue #4 item 4); give "
+                 "intrinsics in the log's SL_CAMERA lines or with --world\n";
+    return kExitNotBuilt;
+  }
+  std::cout << Calibrate(args).summary.dump(2) << std::endl;
   return kExitOk;
 }
 

@@ -14,6 +14,7 @@
 #include "frontends/io/tum.h"
 #include "frontends/io/world_file.h"
 #include "tools/sightline/command.h"
+#include "tools/sightline/explore_setup.h"
 #include "tools/sightline/progress.h"
 
 namespace sightline::cli {
@@ -47,17 +48,8 @@ int RunExplore(ExploreArgs args) {
 
   // Filters configured from the world's sensor models.
   exploration::ExplorerOptions& o = args.options;
-  o.ekf.pixel_noise_stddev_px = world.pixel_noise_stddev_px;
-  o.ekf.odometry_noise = world.odometry_noise;
-  o.costmap.robot_radius_m = world.robot_radius_m + 0.05;
-  std::vector<camnet::NetworkCamera> cameras;
-  for (const CameraSpec& c : world.cameras) {
-    camnet::NetworkCamera n;
-    n.id = c.id;
-    n.intrinsics = c.intrinsics;
-    n.max_detection_range_m = c.max_detection_range_m;
-    cameras.push_back(n);
-  }
+  ConfigureExplorerForWorld(world, &o);
+  const std::vector<camnet::NetworkCamera> cameras = NetworkCameras(world);
   sim::SimulatorOptions sim_options;
   sim::Simulator simulator(world, sim_options, args.seed);
   exploration::Explorer explorer(o, world.target, cameras, world.start_pose_map_robot, args.seed);
@@ -229,6 +221,8 @@ void AddExploreCommand(CLI::App* app, CommandRunner* selected) {
       ->capture_default_str();
   ex->add_option("--max-decisions", args->loop.max_decisions, "stop after this many decisions")
       ->capture_default_str();
+  ex->add_option("--replan-after", args->loop.max_execution_m,
+                 "decide again after driving this much of a plan, m (default: the whole plan)");
   ex->add_option("--particles", o.rbpf.num_particles, "RBPF particles")->capture_default_str();
   ex->add_option("--gain-samples", o.strategy.gain_samples,
                  "particles drawn per action for E[I] (Stachniss Eq. 20 uses 1)")

@@ -40,8 +40,10 @@
 #include "exploration/graph/meger2008_suite.h"
 #include "frontends/io/map_server.h"
 #include "frontends/io/text_io.h"
+#include "tools/sightline/cmd_report_explore.h"
 #include "tools/sightline/command.h"
 #include "tools/sightline/progress.h"
+#include "tools/sightline/report_common.h"
 
 namespace sightline::cli {
 
@@ -53,6 +55,19 @@ using exploration::Meger2008Experiment;
 using exploration::Meger2008Options;
 using exploration::Meger2008Task;
 using exploration::SinglePathRow;
+using report::DrawFigures;
+using report::FindShipped;
+using report::Fmt;
+using report::MarkdownTable;
+using report::ParseShard;
+using report::PlusMinus;
+using report::ReadCsv;
+using report::Stat;
+using report::Summarize;
+using report::Table;
+using report::UsageError;
+using report::WriteCsv;
+using report::WriteJson;
 
 constexpr const char* kSuiteName = "meger2008";
 constexpr const char* kHospitalMap = "maps/hospital/hospital_trinary.yaml";
@@ -72,6 +87,7 @@ struct ReportArgs {
   std::string hospital_map;
   std::string plot_script;
   bool no_figures = false;
+  ExploreSuiteArgs explore;  // --suite strategies | stachniss2005 (cmd_report_explore.h)
 };
 
 struct MergeArgs {
@@ -80,109 +96,6 @@ struct MergeArgs {
   std::string plot_script;
   bool no_figures = false;
 };
-
-// A bad command line: printed by RunReport, exit 2.
-struct UsageError : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
-
-// ------------------------------------------------------------------ files
-
-// The executable's directory (for files shipped next to the build tree).
-fs::path ExecutableDir() {
-  std::error_code ec;
-  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  return ec ? fs::path() : exe.parent_path();
-}
-
-// A shipped file: 'explicit_path' if given, else the first of
-// $env/relative, ./base/relative, and <exe>/../../base/relative that exists.
-std::string FindShipped(const std::string& explicit_path, const char* env, const std::string& base,
-                        const std::string& relative) {
-  if (!explicit_path.empty()) return explicit_path;
-  std::vector<fs::path> candidates;
-  if (const char* e = std::getenv(env); e != nullptr && *e != '\0')
-    candidates.push_back(fs::path(e) / relative);
-  candidates.push_back(fs::path(base) / relative);
-  const fs::path exe = ExecutableDir();
-  if (!exe.empty()) candidates.push_back(exe / ".." / ".." / base / relative);
-  for (const fs::path& c : candidates) {
-    if (fs::exists(c)) return fs::weakly_canonical(c).string();
-  }
-  return "";
-}
-
-std::string Fmt(double v, const char* format) {
-  char buf[64];
-  std::snprintf(buf, sizeof(buf), format, v);
-  return buf;
-}
-
-// ------------------------------------------------------------------- CSV
-
-struct Table {
-  std::string path;  // where it was read from (for errors)
-  std::vector<std::string> header;
-  std::vector<std::vector<std::string>> rows;
-
-  int Col(const std::string& name) const {
-    const auto it = std::find(header.begin(), header.end(), name);
-    if (it == header.end()) throw InputError(path, 1, "no column '" + name + "'");
-    return static_cast<int>(it - header.begin());
-  }
-  const std::string& Str(size_t row, const std::string& name) const {
-    return rows[row][static_cast<size_t>(Col(name))];
-  }
-  double Num(size_t row, const std::string& name) const {
-    double v = 0.0;
-    if (!io::ParseDouble(Str(row, name), &v) || !std::isfinite(v)) {
-      throw InputError(path, static_cast<int>(row) + 2,
-                       "column '" + name + "': not a finite number: '" + Str(row, name) + "'");
-    }
-    return v;
-  }
-};
-
-std::string JoinCsv(const std::vector<std::string>& cells) {
-  std::string line;
-  for (size_t i = 0; i < cells.size(); ++i) line += (i > 0 ? "," : "") + cells[i];
-  return line;
-}
-
-void WriteCsv(const Table& t, const std::string& path) {
-  io::TextWriter w(path);
-  w.WriteLine(JoinCsv(t.header));
-  for (const auto& r : t.rows) w.WriteLine(JoinCsv(r));
-  w.Commit();
-}
-
-Table ReadCsv(const std::string& path) {
-  Table t;
-  t.path = path;
-  std::ifstream in(path);
-  if (!in) throw InputError(path, 0, "cannot read the file");
-  std::string line;
-  int number = 0;
-  while (std::getline(in, line)) {
-    ++number;
-    std::vector<std::string> cells;
-    std::stringstream ss(line);
-    for (std::string cell; std::getline(ss, cell, ',');) cells.push_back(cell);
-    if (!line.empty() && line.back() == ',') cells.push_back("");
-    if (number == 1) {
-      t.header = cells;
-      continue;
-    }
-    if (cells.size() != t.header.size()) {
-      throw InputError(path, number,
-                       std::to_string(cells.size()) + " fields, the header has " +
-                           std::to_string(t.header.size()));
-    }
-    t.rows.push_back(std::move(cells));
-  }
-  if (t.header.empty()) throw InputError(path, 0, "empty file");
-  return t;
-}
 
 // ------------------------------------------------------------- raw tables
 
@@ -331,25 +244,6 @@ std::vector<std::string> StrategyNames() {
 
 // ------------------------------------------------------------ statistics
 
-struct Stat {
-  int n = 0;
-  double mean = 0.0;
-  double se = 0.0;  // standard error of the mean
-};
-
-Stat Summarize(const std::vector<double>& v) {
-  Stat s;
-  s.n = static_cast<int>(v.size());
-  if (v.empty()) return s;
-  s.mean = std::accumulate(v.begin(), v.end(), 0.0) / s.n;
-  if (s.n > 1) {
-    double ss = 0.0;
-    for (double x : v) ss += (x - s.mean) * (x - s.mean);
-    s.se = std::sqrt(ss / (s.n - 1) / s.n);
-  }
-  return s;
-}
-
 // Values of 'column' of the rows that match every (column, value) filter.
 std::vector<double> Select(const Table& t, const std::string& column,
                            const std::vector<std::pair<std::string, std::string>>& filters) {
@@ -448,10 +342,6 @@ struct Finding {
   std::string numbers;
   std::string why;  // when it does not hold, or what to keep in mind
 };
-
-std::string PlusMinus(const Stat& s, const char* format) {
-  return Fmt(s.mean, format) + " ± " + Fmt(s.se, format);
-}
 
 std::vector<Finding> CheckFindings(const SuiteResults& s) {
   std::vector<Finding> out;
@@ -623,21 +513,6 @@ struct RenderInputs {
   std::string figures_status;  // empty: figures written
 };
 
-std::string MarkdownTable(const std::vector<std::string>& header,
-                          const std::vector<std::vector<std::string>>& rows) {
-  std::string md = "| " + header[0];
-  for (size_t i = 1; i < header.size(); ++i) md += " | " + header[i];
-  md += " |\n|";
-  for (size_t i = 0; i < header.size(); ++i) md += i == 0 ? "---|" : "---:|";
-  md += "\n";
-  for (const auto& r : rows) {
-    md += "| " + r[0];
-    for (size_t i = 1; i < r.size(); ++i) md += " | " + r[i];
-    md += " |\n";
-  }
-  return md;
-}
-
 std::string RenderReport(const SuiteResults& s, const Table& single, const Table& explore,
                          const Table& by_graph, const RenderInputs& in) {
   const nlohmann::json& p = s.parameters;
@@ -802,43 +677,6 @@ std::string RenderReport(const SuiteResults& s, const Table& single, const Table
   return md.str();
 }
 
-// Runs the plotting script with $SIGHTLINE_PYTHON, else the first of
-// python3 (on the PATH) and /usr/bin/python3 (Debian's, with
-// python3-matplotlib) that has matplotlib; returns "" on success, else why
-// the figures were not drawn.
-std::string DrawFigures(const std::string& script, const std::string& dir, bool skip) {
-  if (skip) return "skipped (--no-figures)";
-  if (script.empty() || !fs::exists(script)) {
-    return "skipped: the plotting script " + std::string(kPlotScript) + " was not found";
-  }
-  const auto quote = [](const std::string& s) {
-    std::string q = "'";
-    for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-    return q + "'";
-  };
-  std::vector<std::string> pythons;
-  if (const char* p = std::getenv("SIGHTLINE_PYTHON"); p != nullptr && *p != '\0') {
-    pythons.push_back(p);
-  } else {
-    pythons = {"python3", "/usr/bin/python3"};
-  }
-  std::string why;
-  for (const std::string& python : pythons) {
-    const std::string cmd = quote(python) + " " + quote(script) + " " + quote(dir) + " 2>&1";
-    FILE* pipe = popen(cmd.c_str(), "r");
-    if (pipe == nullptr) continue;
-    std::string output;
-    char buf[256];
-    while (fgets(buf, sizeof(buf), pipe) != nullptr) output += buf;
-    const int status = pclose(pipe);
-    if (status == 0) return "";
-    while (!output.empty() && output.back() == '\n') output.pop_back();
-    why += (why.empty() ? "" : "; ") + python + ": " +
-           (output.empty() ? "exit status " + I(status) : output);
-  }
-  return "skipped: python3 with matplotlib is needed (" + why + ")";
-}
-
 // Writes summaries, figures and report.md for a complete suite.
 void Render(const SuiteResults& s, const std::string& dir, const std::string& plot_script,
             bool no_figures, RenderInputs in) {
@@ -849,7 +687,7 @@ void Render(const SuiteResults& s, const std::string& dir, const std::string& pl
   WriteCsv(single, (out / "summary_single_path.csv").string());
   WriteCsv(explore, (out / "summary_exploration.csv").string());
   WriteCsv(by_graph, (out / "summary_exploration_by_graph.csv").string());
-  in.figures_status = DrawFigures(plot_script, dir, no_figures);
+  in.figures_status = DrawFigures(plot_script, kPlotScript, dir, no_figures);
   if (!in.figures_status.empty())
     std::cerr << "sightline report: figures " << in.figures_status << "\n";
   io::TextWriter w((out / "report.md").string());
@@ -886,16 +724,6 @@ std::vector<int> ParseSizes(const std::string& text) {
   std::sort(sizes.begin(), sizes.end());
   sizes.erase(std::unique(sizes.begin(), sizes.end()), sizes.end());
   return sizes;
-}
-
-std::pair<int, int> ParseShard(const std::string& text) {
-  const size_t slash = text.find('/');
-  long long k = 0, n = 0;
-  if (slash == std::string::npos || !io::ParseInt(text.substr(0, slash), &k) ||
-      !io::ParseInt(text.substr(slash + 1), &n) || n < 1 || k < 1 || k > n) {
-    throw UsageError("--shard: expected K/N with 1 <= K <= N, got '" + text + "'");
-  }
-  return {static_cast<int>(k), static_cast<int>(n)};
 }
 
 nlohmann::json Parameters(const Meger2008Options& o) {
@@ -944,12 +772,6 @@ void WriteRaw(const SuiteResults& s, const std::string& dir) {
   WriteCsv(s.single_path, (out / "single_path.csv").string());
   WriteCsv(s.exploration, (out / "exploration.csv").string());
   WriteCsv(s.steps, (out / "steps.csv").string());
-}
-
-void WriteJson(const nlohmann::json& j, const std::string& path) {
-  io::TextWriter w(path);
-  w.Write(j.dump(2) + "\n");
-  w.Commit();
 }
 
 std::string CanonicalCommand(const ReportArgs& a, const Meger2008Options& o) {
@@ -1109,6 +931,8 @@ int RunMeger2008(ReportArgs a) {
 
 int RunMerge(const MergeArgs& a) {
   if (a.parts.empty()) throw UsageError("report merge: no PARTS given");
+  if (int code = kExitOk; MergeExploreSuite(a.parts, a.out, a.plot_script, a.no_figures, &code))
+    return code;
   nlohmann::json parameters;
   std::set<int> shards_seen;
   int shards = 0;
@@ -1225,10 +1049,16 @@ int RunReport(const ReportArgs& a) {
       throw UsageError(
           "--suite and --out are required (or: sightline report merge --out DIR PARTS...)");
     }
-    if (a.suite == "stachniss2005" || a.suite == "strategies") {
-      std::cerr << "sightline report: --suite " << a.suite
-                << ": not built yet (issue #7 items 3 and 4); meger2008 is\n";
-      return kExitNotBuilt;
+    if (IsExploreSuite(a.suite)) {
+      ExploreSuiteArgs e = a.explore;
+      e.suite = a.suite;
+      e.out = a.out;
+      e.seeds = a.seeds;
+      e.shard = a.shard;
+      e.threads = a.threads;
+      e.plot_script = a.plot_script;
+      e.no_figures = a.no_figures;
+      return RunExploreSuite(e);
     }
     if (a.suite != kSuiteName) {
       throw UsageError("--suite: unknown suite '" + a.suite +
@@ -1264,13 +1094,15 @@ void AddReportCommand(CLI::App* app, CommandRunner* selected) {
       }
     };
   });
-  rep->add_option("--suite", args->suite, "meger2008 (stachniss2005, strategies: not built yet)");
+  rep->add_option("--suite", args->suite, "meger2008 | strategies | stachniss2005");
   rep->add_option("--out", args->out, "output directory");
   rep->add_option("--sizes", args->sizes, "graph sizes: FIRST:LAST:STEP or a comma list")
       ->capture_default_str();
   rep->add_option("--instances", args->instances, "instances (seeds 1..N) per size")
       ->capture_default_str();
-  rep->add_option("--seeds", args->seeds, "instance seeds (replaces --instances)");
+  rep->add_option("--seeds", args->seeds,
+                  "meger2008: instance seeds (replaces --instances); strategies: N (seeds 1..N) "
+                  "or a list");
   rep->add_option("--shard", args->shard, "K/N: run the K-th of N slices of the worlds")
       ->capture_default_str();
   rep->add_option("--threads", args->threads, "worker threads (0: all cores)")
@@ -1290,6 +1122,7 @@ void AddReportCommand(CLI::App* app, CommandRunner* selected) {
   rep->add_option("--plot-script", args->plot_script,
                   "the figure script (default: tools/report/plot_meger2008.py)");
   rep->add_flag("--no-figures", args->no_figures, "write no figures");
+  AddExploreSuiteOptions(rep, &args->explore);
   merge->add_option("--out", merge_args->out, "output directory")->required();
   merge->add_option("parts", merge_args->parts, "output directories of the shards")
       ->required()

@@ -364,6 +364,23 @@ TEST(Covariance, CameraCovarianceIsSixBySix) {
   for (int k = 0; k < 3; ++k) EXPECT_GE(cov[1](k, k), 0.02 - 1e-9);
 }
 
+// Ceres' quaternion tangent d turns by |2 d| (manifolds.h), so
+// ComputeCovariances scales it to the rotation vector. A prior with
+// information 100 on the g2o error [t; vec(q)], vec(q) = theta / 2 for a
+// small rotation theta, leaves theta a variance of 4 * 0.01 per axis.
+TEST(Covariance, Se3RotationIsReportedAsARotationVector) {
+  PoseGraphSmoother s;
+  const Pose3 p = MakeTestPose3(1, 2, 3, 0.1, 0.2, 0.3);
+  s.AddPose3(0, p);
+  s.AddPose3Prior(0, p, Matrix6d::Identity() * 100);
+  std::map<int, Eigen::MatrixXd> cov;
+  std::string error;
+  ASSERT_TRUE(s.ComputeCovariances({0}, &cov, &error)) << error;
+  Matrix6d expected = Matrix6d::Identity() * 0.01;
+  expected.bottomRightCorner<3, 3>() *= 4.0;
+  EXPECT_TRUE(cov[0].isApprox(expected, 1e-9)) << cov[0];
+}
+
 // ------------------------------------------------------------ robust loss
 
 TEST(RobustLoss, CauchyIgnoresAWrongLoopClosure) {

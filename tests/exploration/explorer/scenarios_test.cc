@@ -5,10 +5,10 @@
 #include <cmath>
 
 #include "exploration/explorer/exploration_loop.h"
+#include "exploration/explorer/explorer.h"
 #include "exploration/planning/costmap.h"
 #include "exploration/planning/frontiers.h"
 #include "exploration/planning/grid_planner.h"
-#include "exploration/explorer/explorer.h"
 #include "frontends/io/world_file.h"
 #include "frontends/sim/simulator.h"
 #include "tests/support/test_support.h"
@@ -84,6 +84,9 @@ CandidateAction Action(ActionKind kind, const std::string& label, const PlannedP
 // unknown west side to the start (loop closure and unknown terrain).
 TEST(Scenarios, InfoGainClosesTheLoopThroughUnknownTerrain) {
   World world = io::ReadWorldFile(testing::DataPath("worlds/loop/world.yaml"));
+  // The paper's setting: the grid mapper alone (no camera network, so the
+  // EKF's share of E[I] is zero and the choice is the RBPF's).
+  world.cameras.clear();
   world.laser.max_range_m = 4.0;
   for (double& a : world.odometry_noise.alphas) a *= 3.0;
   sim::Simulator sim(world, {}, 11);
@@ -121,8 +124,6 @@ TEST(Scenarios, InfoGainClosesTheLoopThroughUnknownTerrain) {
     }
     if (a.kind == ActionKind::kOrigin) origin = &a;
   }
-  for (const auto& f : state.frontiers) std::cout << "frontier " << f.id << " at " << f.centroid.transpose() << " goal " << f.goal.transpose() << " size " << f.size_m << " reach " << field.Reachable(f.goal) << "\n";
-  std::cout << "robot " << robot.x << " " << robot.y << " " << robot.yaw << "\n";
   ASSERT_NE(frontier, nullptr);
   ASSERT_NE(origin, nullptr);
   ASSERT_GT(origin->length_m, 60.0) << "the start must be reachable only the long way round";

@@ -1,0 +1,263 @@
+// `sightline report --suite strategies | stachniss2005` on tiny runs (the
+// corridor world, a few decisions, 5 particles), driven in-process: the
+// CSVs' content (columns, one row per trial / decision, finite and
+// plausible values), shards merged back into the unsharded run, and the
+// action-kind table.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+
+#include "tests/support/cli_runner.h"
+#include "tests/support/report_files.h"
+#include "tests/support/test_support.h"
+#include "tools/sightline/command.h"
+
+namespace sightline::cli {
+namespace {
+
+namespace fs = std::filesystem;
+using Result = testing::CliResult;
+using testing::RunCli;
+
+using testing::Csv;
+using testing::ReadCsv;
+using testing::ReadText;
+
+// Everything but the wall-clock columns, for comparing runs.
+std::string WithoutTimes(const std::string& path, const std::string& time_column) {
+  const Csv c = ReadCsv(path);
+  std::string out;
+  for (const auto& r : c.rows) {
+    for (const std::string& h : c.header)
+      if (h != time_column) out += r.at(h) + ",";
+    out += "\n";
+  }
+  return out;
+}
+
+const std::vector<std::string> kTinyStrategies = {"report",
+                                                  "--suite",
+                                                  "strategies",
+                                                  "--worlds",
+                                                  "corridor",
+                                                  "--strategies",
+                                                  "infogain,nearest-frontier",
+                                                  "--seeds",
+                                                  "2",
+                                                  "--max-decisions",
+                                                  "3",
+                                                  "--particles",
+                                                  "5",
+                                                  "--no-figures"};
+
+std::vector<std::string> With(std::vector<std::string> args, const std::vector<std::string>& more) {
+  args.insert(args.end(), more.begin(), more.end());
+  return args;
+}
+
+class StrategiesReportTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    setenv("SIGHTLINE_DATA_DIR", testing::DataPath("").c_str(), 1);
+    dir_ = new std::string(testing::ScratchDir() + "/strategies");
+    result_ = new Result(RunCli(With(kTinyStrategies, {"--out", *dir_, "--threads", "2"})));
+  }
+  static void TearDownTestSuite() {
+    delete dir_;
+    delete result_;
+  }
+  static std::string File(const std::string& name) { return *dir_ + "/" + name; }
+  static std::string* dir_;
+  static Result* result_;
+};
+std::string* StrategiesReportTest::dir_ = nullptr;
+Result* StrategiesReportTest::result_ = nullptr;
+
+TEST_F(StrategiesReportTest, OneRowPerTrialWithPlausibleFiniteValues) {
+  ASSERT_EQ(result_->code, 0) << result_->err;
+  EXPECT_EQ(nlohmann::json::parse(result_->out)["trials"], 4);
+  const Csv t = ReadCsv(File("trials.csv"));
+  const std::vector<std::string> header = {"world",
+                                           "strategy",
+                                           "seed",
+                                           "finished",
+                                           "stop_reason",
+                                           "decisions",
+                                           "distance_m",
+                                           "time_s",
+                                           "explored_fraction",
+                                           "explored_area_m2",
+                                           "map_error",
+                                           "pose_error_m",
+                                           "trajectory_error_m",
+                                           "cameras_mapped",
+                                           "cameras_total",
+                                           "camera_median_error_m",
+                                           "camera_median_error_deg",
+                                           "mean_decision_s"};
+  EXPECT_EQ(t.header, header);
+  ASSERT_EQ(t.rows.size(), 4u);
+  std::set<std::pair<std::string, std::string>> trials;
+  for (size_t i = 0; i < t.rows.size(); ++i) {
+    trials.insert({t.rows[i].at("strategy"), t.rows[i].at("seed")});
+    EXPECT_EQ(t.rows[i].at("world"), "corridor");
+    for (const std::string& h : header) {
+      if (h == "world" || h == "strategy" || h == "stop_reason") continue;
+      EXPECT_TRUE(std::isfinite(t.Num(i, h))) << h;
+    }
+    EXPECT_GT(t.Num(i, "explored_fraction"), 0.0);
+    EXPECT_LE(t.Num(i, "explored_fraction"), 1.0);
+    EXPECT_GT(t.Num(i, "distance_m"), 0.0);
+    EXPECT_GE(t.Num(i, "decisions"), 1.0);
+    EXPECT_LE(t.Num(i, "decisions"), 3.0);
+    EXPECT_GE(t.Num(i, "map_error"), 0.0);
+    EXPECT_LE(t.Num(i, "map_error"), 1.0);
+    EXPECT_GE(t.Num(i, "trajectory_error_m"), 0.0);
+    EXPECT_LT(t.Num(i, "trajectory_error_m"), 5.0);
+    EXPECT_GT(t.Num(i, "mean_decision_s"), 0.0);
+  }
+  EXPECT_EQ(trials, (std::set<std::pair<std::string, std::string>>{{"infogain", "1"},
+                                                                   {"infogain", "2"},
+                                                                   {"nearest-frontier", "1"},
+                                                                   {"nearest-frontier", "2"}}));
+}
+
+TEST_F(StrategiesReportTest, TimelineGrowsWithDistanceAndMatchesTheTrials) {
+  ASSERT_EQ(result_->code, 0) << result_->err;
+  const Csv trials = ReadCsv(File("trials.csv"));
+  const Csv t = ReadCsv(File("timeline.csv"));
+  std::map<std::string, int> rows;  // per strategy/seed
+  std::map<std::string, double> last_distance;
+  for (size_t i = 0; i < t.rows.size(); ++i) {
+    const std::string key = t.rows[i].at("strategy") + "/" + t.rows[i].at("seed");
+    EXPECT_EQ(t.Num(i, "decision"), rows[key]++);
+    EXPECT_GE(t.Num(i, "distance_m"), last_distance[key]);
+    last_distance[key] = t.Num(i, "distance_m");
+    EXPECT_GE(t.Num(i, "explored_area_m2"), 0.0);
+    EXPECT_TRUE(std::isfinite(t.Num(i, "map_entropy")));
+  }
+  for (size_t i = 0; i < trials.rows.size(); ++i) {
+    const std::string key = trials.rows[i].at("strategy") + "/" + trials.rows[i].at("seed");
+    EXPECT_EQ(rows[key], trials.Num(i, "decisions")) << key;
+  }
+}
+
+TEST_F(StrategiesReportTest, SummaryAndReportStateMeansCommandVersionAndSeeds) {
+  ASSERT_EQ(result_->code, 0) << result_->err;
+  const Csv s = ReadCsv(File("summary.csv"));
+  ASSERT_EQ(s.rows.size(), 2u);
+  EXPECT_EQ(s.rows[0].at("strategy"), "infogain");
+  EXPECT_EQ(s.rows[1].at("strategy"), "nearest-frontier");
+  const Csv t = ReadCsv(File("trials.csv"));
+  for (size_t i = 0; i < 2; ++i) {
+    EXPECT_EQ(s.Num(i, "trials"), 2.0);
+    const double mean = (t.Num(2 * i, "distance_m") + t.Num(2 * i + 1, "distance_m")) / 2.0;
+    EXPECT_NEAR(s.Num(i, "distance_m_mean"), mean, 1e-3 * mean);
+    EXPECT_GE(s.Num(i, "distance_m_se"), 0.0);
+  }
+  const std::string md = ReadText(File("report.md"));
+  EXPECT_NE(md.find("sightline report --suite strategies"), std::string::npos);
+  EXPECT_NE(md.find(SIGHTLINE_VERSION), std::string::npos);
+  EXPECT_NE(md.find("- seeds: 1 2"), std::string::npos);
+  EXPECT_NE(md.find("skipped (--no-figures)"), std::string::npos);
+  EXPECT_EQ(nlohmann::json::parse(ReadText(File("suite.json")))["parameters"]["seeds"],
+            nlohmann::json({1, 2}));
+}
+
+TEST_F(StrategiesReportTest, ShardsMergeIntoTheUnshardedRun) {
+  ASSERT_EQ(result_->code, 0) << result_->err;
+  const std::string base = testing::ScratchDir() + "/strategies_shards";
+  for (const char* k : {"1/2", "2/2"}) {
+    const Result r = RunCli(With(kTinyStrategies, {"--out", base + "/" + std::string(1, k[0]),
+                                                   "--shard", k, "--threads", "2"}));
+    ASSERT_EQ(r.code, 0) << r.err;
+  }
+  const Result m = RunCli(
+      {"report", "merge", "--out", base + "/merged", base + "/1", base + "/2", "--no-figures"});
+  ASSERT_EQ(m.code, 0) << m.err;
+  EXPECT_EQ(WithoutTimes(base + "/merged/trials.csv", "mean_decision_s"),
+            WithoutTimes(File("trials.csv"), "mean_decision_s"));
+  EXPECT_EQ(WithoutTimes(base + "/merged/timeline.csv", "decision_s"),
+            WithoutTimes(File("timeline.csv"), "decision_s"));
+  EXPECT_TRUE(fs::exists(base + "/merged/report.md"));
+  // A shard given twice does not merge.
+  EXPECT_EQ(RunCli({"report", "merge", "--out", base + "/bad", base + "/1", base + "/1"}).code,
+            kExitInputError);
+}
+
+TEST(StachnissReport, EntropyTimelineUtilitiesAndActionKinds) {
+  const std::string dir = testing::ScratchDir() + "/stachniss2005";
+  const Result r =
+      RunCli({"report", "--suite", "stachniss2005", "--world",
+              testing::DataPath("worlds/corridor/world.yaml"), "--seed", "3", "--max-decisions",
+              "4", "--particles", "5", "--no-figures", "--out", dir});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const Csv e = ReadCsv(dir + "/entropy.csv");
+  EXPECT_EQ(e.header,
+            (std::vector<std::string>{"decision", "time_s", "distance_m", "map_entropy",
+                                      "trajectory_entropy", "total_entropy", "chosen_kind"}));
+  ASSERT_GE(e.rows.size(), 2u);
+  EXPECT_LE(e.rows.size(), 4u);
+  for (size_t i = 0; i < e.rows.size(); ++i) {
+    if (i > 0) {
+      EXPECT_GE(e.Num(i, "time_s"), e.Num(i - 1, "time_s"));
+    }
+    EXPECT_NEAR(e.Num(i, "total_entropy"), e.Num(i, "map_entropy") + e.Num(i, "trajectory_entropy"),
+                1e-3 * std::abs(e.Num(i, "total_entropy")) + 1e-3);
+  }
+  EXPECT_GT(e.Num(e.rows.size() - 1, "time_s"), e.Num(0, "time_s"));
+
+  const Csv u = ReadCsv(dir + "/utilities.csv");
+  ASSERT_FALSE(u.rows.empty());
+  std::map<std::string, int> chosen;
+  for (size_t i = 0; i < u.rows.size(); ++i) {
+    chosen[u.rows[i].at("decision")] += u.rows[i].at("chosen") == "1" ? 1 : 0;
+    EXPECT_TRUE(std::isfinite(u.Num(i, "utility")));
+  }
+  EXPECT_LE(chosen.size(), 3u);
+  for (const auto& [d, n] : chosen) EXPECT_EQ(n, 1) << "decision " << d;
+
+  const Csv a = ReadCsv(dir + "/actions.csv");
+  ASSERT_EQ(a.rows.size(), 2u);
+  EXPECT_EQ(a.rows[0].at("strategy"), "infogain");
+  EXPECT_EQ(a.rows[1].at("strategy"), "nearest-frontier");
+  for (size_t i = 0; i < 2; ++i) {
+    double sum = 0.0;
+    for (const char* k :
+         {"exploration", "place_revisit", "loop_closing", "camera_revisit", "origin"}) {
+      EXPECT_GE(a.Num(i, k), 0.0);
+      sum += a.Num(i, k);
+    }
+    // Every decision but a final "done" chose one action.
+    EXPECT_GE(sum, a.Num(i, "decisions") - 1.0);
+    EXPECT_LE(sum, a.Num(i, "decisions"));
+  }
+  // Nearest-frontier only ever explores.
+  for (const char* k : {"place_revisit", "loop_closing", "camera_revisit", "origin"})
+    EXPECT_EQ(a.Num(1, k), 0.0) << k;
+  const std::string md = ReadText(dir + "/report.md");
+  EXPECT_NE(md.find("sightline report --suite stachniss2005"), std::string::npos);
+  EXPECT_NE(md.find("Fig. 7"), std::string::npos);
+}
+
+TEST(ExploreSuites, BadCommandLines) {
+  const std::string out = testing::ScratchDir() + "/bad_explore";
+  EXPECT_EQ(RunCli({"report", "--suite", "strategies", "--worlds", "nowhere", "--out", out}).code,
+            kExitUsage);
+  EXPECT_EQ(RunCli({"report", "--suite", "strategies", "--worlds",
+                    testing::DataPath("worlds/corridor/world.yaml"), "--strategies", "teleport",
+                    "--out", out})
+                .code,
+            kExitUsage);
+  EXPECT_EQ(RunCli({"report", "--suite", "strategies", "--shard", "0/2", "--out", out}).code,
+            kExitUsage);
+}
+
+}  // namespace
+}  // namespace sightline::cli

@@ -1,0 +1,737 @@
+// sightline report --suite strategies | stachniss2005 (issue #7 items 3, 4):
+// the grid-world exploration strategies compared on seeded online runs, and
+// Stachniss, Grisetti & Burgard 2005's Fig. 4, 5 and 7 for one infogain run
+// ("Information Gain-based Exploration Using Rao-Blackwellized Particle
+// Filters", RSS 2005). See cmd_report_explore.h for the outputs.
+#include "tools/sightline/cmd_report_explore.h"
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <numeric>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include "estimation/geometry/parallel.h"
+#include "exploration/explorer/exploration_loop.h"
+#include "frontends/io/text_io.h"
+#include "frontends/io/world_file.h"
+#include "tools/sightline/command.h"
+#include "tools/sightline/explore_setup.h"
+#include "tools/sightline/report_common.h"
+
+namespace sightline::cli {
+
+namespace {
+
+namespace fs = std::filesystem;
+using report::Fmt;
+using report::Table;
+using report::UsageError;
+
+constexpr const char* kStrategiesScript = "tools/report/plot_strategies.py";
+constexpr const char* kStachnissScript = "tools/report/plot_stachniss2005.py";
+constexpr const char* kLoopWorld = "worlds/loop/world.yaml";
+
+// Defaults of the limits per suite (a strategies trial is a few minutes of
+// one core at most; the stachniss2005 run about a minute).
+struct Limits {
+  double max_distance_m;
+  int max_decisions;
+  int particles;
+};
+constexpr Limits kStrategiesDefaults{120.0, 40, 20};
+constexpr Limits kStachnissDefaults{150.0, 30, 20};
+
+Limits LimitsOf(const ExploreSuiteArgs& a, const Limits& defaults) {
+  Limits l = defaults;
+  if (a.max_distance_m > 0.0) l.max_distance_m = a.max_distance_m;
+  if (a.max_decisions > 0) l.max_decisions = a.max_decisions;
+  if (a.particles > 0) l.particles = a.particles;
+  return l;
+}
+
+std::vector<std::string> SplitList(const std::string& text) {
+  std::vector<std::string> out;
+  std::stringstream ss(text);
+  for (std::string item; std::getline(ss, item, ',');) {
+    if (!item.empty()) out.push_back(item);
+  }
+  return out;
+}
+
+// A world argument: a world.yaml path, or the name of a shipped world.
+std::string FindWorld(const std::string& name_or_path) {
+  if (fs::exists(name_or_path) && fs::is_regular_file(name_or_path)) return name_or_path;
+  const std::string shipped = report::FindShipped("", "SIGHTLINE_DATA_DIR", "data",
+                                                  "worlds/" + name_or_path + "/world.yaml");
+  if (shipped.empty()) {
+    throw UsageError("world '" + name_or_path +
+                     "': neither a file nor a shipped world (data/worlds/NAME/world.yaml)");
+  }
+  return shipped;
+}
+
+std::string WorldLabel(const std::string& path) {
+  const fs::path p(path);
+  return p.filename() == "world.yaml" ? p.parent_path().filename().string() : p.stem().string();
+}
+
+// Cells never hold a comma (the report's CSVs are read back by splitting).
+std::string Cell(std::string s) {
+  std::replace(s.begin(), s.end(), ',', ';');
+  std::replace(s.begin(), s.end(), '\n', ' ');
+  return s;
+}
+std::string D(double v) { return io::FormatShort(v); }
+std::string I(long long v) { return std::to_string(v); }
+
+// ------------------------------------------------------------- one trial
+
+struct TrialSpec {
+  int world = 0;  // index into the suite's worlds
+  std::string strategy;
+  uint64_t seed = 1;
+};
+
+struct Trial {
+  exploration::LoopResult result;
+  int cameras_total = 0;
+  double wall_s = 0.0;
+};
+
+// Exactly `sightline explore --world W --strategy S --seed SEED --particles P
+// --max-distance M --max-decisions K --threads 1`.
+Trial RunTrial(const World& world, const std::string& strategy, uint64_t seed,
+               const Limits& limits) {
+  const auto start = std::chrono::steady_clock::now();
+  exploration::ExplorerOptions o;
+  o.strategy_name = strategy;
+  o.rbpf.num_particles = limits.particles;
+  o.rbpf.threads = 1;  // the suite parallelizes over trials
+  o.strategy.threads = 1;
+  ConfigureExplorerForWorld(world, &o);
+  sim::Simulator simulator(world, sim::SimulatorOptions(), seed);
+  exploration::Explorer explorer(o, world.target, NetworkCameras(world), world.start_pose_map_robot,
+                                 seed);
+  exploration::LoopOptions loop;
+  loop.max_distance_m = limits.max_distance_m;
+  loop.max_decisions = limits.max_decisions;
+  Trial t;
+  t.result = exploration::RunExploration(world, &simulator, &explorer, loop);
+  t.cameras_total = static_cast<int>(world.cameras.size());
+  t.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return t;
+}
+
+// ------------------------------------------------------------ strategies
+
+const std::vector<std::string> kTrialHeader = {"world",
+                                               "strategy",
+                                               "seed",
+                                               "finished",
+                                               "stop_reason",
+                                               "decisions",
+                                               "distance_m",
+                                               "time_s",
+                                               "explored_fraction",
+                                               "explored_area_m2",
+                                               "map_error",
+                                               "pose_error_m",
+                                               "trajectory_error_m",
+                                               "cameras_mapped",
+                                               "cameras_total",
+                                               "camera_median_error_m",
+                                               "camera_median_error_deg",
+                                               "mean_decision_s"};
+const std::vector<std::string> kTimelineHeader = {"world",
+                                                  "strategy",
+                                                  "seed",
+                                                  "decision",
+                                                  "time_s",
+                                                  "distance_m",
+                                                  "explored_area_m2",
+                                                  "explored_fraction",
+                                                  "map_entropy",
+                                                  "trajectory_entropy",
+                                                  "camera_entropy",
+                                                  "pose_error_m",
+                                                  "chosen_kind",
+                                                  "decision_s"};
+// The metrics of the summary and the figures: column, label for the report.
+const std::vector<std::pair<std::string, std::string>> kMetrics = {
+    {"explored_fraction", "explored fraction"},
+    {"distance_m", "distance (m)"},
+    {"map_error", "map error (fraction of known cells)"},
+    {"trajectory_error_m", "trajectory error (m)"},
+    {"camera_median_error_m", "camera position error, median (m)"},
+    {"camera_median_error_deg", "camera orientation error, median (deg)"},
+    {"mean_decision_s", "time per decision (s)"}};
+
+std::vector<std::string> TrialCells(const std::string& world, const TrialSpec& spec,
+                                    const Trial& t) {
+  const exploration::LoopResult& r = t.result;
+  const exploration::GroundTruthScore& s = r.final_score;
+  // Trajectory error: the best particle's pose against the truth at every
+  // decision, averaged over the run.
+  double pose_sum = 0.0, decision_s = 0.0;
+  for (const exploration::DecisionRecord& d : r.records) {
+    pose_sum += (d.estimated_pose.translation() - d.true_pose.translation()).norm();
+    decision_s += d.decision.seconds;
+  }
+  const double n = std::max<double>(1.0, static_cast<double>(r.records.size()));
+  return {world,
+          spec.strategy,
+          I(static_cast<long long>(spec.seed)),
+          I(r.finished ? 1 : 0),
+          Cell(r.stop_reason),
+          I(static_cast<long long>(r.records.size())),
+          D(r.distance_m),
+          D(r.time_s),
+          D(s.explored_fraction),
+          D(s.explored_area_m2),
+          D(s.map_error),
+          D(s.pose_error_m),
+          D(pose_sum / n),
+          I(s.cameras_mapped),
+          I(t.cameras_total),
+          D(s.camera_median_error_m),
+          D(s.camera_median_error_rad * 180.0 / M_PI),
+          D(decision_s / n)};
+}
+
+void AppendTimeline(const std::string& world, const TrialSpec& spec, const Trial& t,
+                    Table* timeline) {
+  for (const exploration::DecisionRecord& d : t.result.records) {
+    const exploration::CandidateAction* c = d.decision.choice();
+    timeline->rows.push_back(
+        {world, spec.strategy, I(static_cast<long long>(spec.seed)), I(d.index), D(d.time_s),
+         D(d.distance_m), D(d.truth.explored_area_m2), D(d.truth.explored_fraction),
+         D(d.map_entropy), D(d.trajectory_entropy), D(d.camera_entropy), D(d.truth.pose_error_m),
+         c ? exploration::ActionKindName(c->kind) : "done", D(d.decision.seconds)});
+  }
+}
+
+std::vector<uint64_t> SeedList(const std::vector<uint64_t>& seeds) {
+  if (seeds.empty()) return {1, 2, 3};
+  if (seeds.size() > 1) return seeds;
+  if (seeds[0] < 1) throw UsageError("--seeds: N must be at least 1");
+  std::vector<uint64_t> out(seeds[0]);
+  std::iota(out.begin(), out.end(), 1);
+  return out;
+}
+
+nlohmann::json StrategiesParameters(const std::vector<std::string>& worlds,
+                                    const std::vector<std::string>& strategies,
+                                    const std::vector<uint64_t>& seeds, const Limits& l) {
+  return {{"suite", "strategies"},
+          {"worlds", worlds},
+          {"strategies", strategies},
+          {"seeds", seeds},
+          {"max_distance_m", l.max_distance_m},
+          {"max_decisions", l.max_decisions},
+          {"particles", l.particles}};
+}
+
+// Rows in the suite's order: world, strategy (as listed), seed, decision.
+void SortRows(const nlohmann::json& p, Table* t) {
+  const std::vector<std::string> worlds = p["worlds"].get<std::vector<std::string>>();
+  const std::vector<std::string> strategies = p["strategies"].get<std::vector<std::string>>();
+  const bool has_decision =
+      std::find(t->header.begin(), t->header.end(), "decision") != t->header.end();
+  const auto index = [](const std::vector<std::string>& v, const std::string& s) {
+    return static_cast<double>(std::find(v.begin(), v.end(), s) - v.begin());
+  };
+  std::vector<std::array<double, 4>> keys;
+  for (size_t i = 0; i < t->rows.size(); ++i) {
+    keys.push_back({index(worlds, t->Str(i, "world")), index(strategies, t->Str(i, "strategy")),
+                    t->Num(i, "seed"), has_decision ? t->Num(i, "decision") : 0.0});
+  }
+  std::vector<size_t> order(t->rows.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(),
+                   [&](size_t a, size_t b) { return keys[a] < keys[b]; });
+  std::vector<std::vector<std::string>> rows;
+  for (size_t i : order) rows.push_back(std::move(t->rows[i]));
+  t->rows = std::move(rows);
+}
+
+Table StrategiesSummary(const nlohmann::json& p, const Table& trials) {
+  Table s;
+  s.header = {"world", "strategy", "trials", "finished"};
+  for (const auto& [m, label] : kMetrics) {
+    s.header.push_back(m + "_mean");
+    s.header.push_back(m + "_se");
+  }
+  for (const std::string& w : p["worlds"].get<std::vector<std::string>>()) {
+    for (const std::string& st : p["strategies"].get<std::vector<std::string>>()) {
+      std::vector<size_t> rows;
+      for (size_t i = 0; i < trials.rows.size(); ++i) {
+        if (trials.Str(i, "world") == w && trials.Str(i, "strategy") == st) rows.push_back(i);
+      }
+      if (rows.empty()) continue;
+      int finished = 0;
+      for (size_t i : rows) finished += trials.Str(i, "finished") == "1" ? 1 : 0;
+      std::vector<std::string> row = {w, st, I(static_cast<long long>(rows.size())), I(finished)};
+      for (const auto& [m, label] : kMetrics) {
+        std::vector<double> v;
+        for (size_t i : rows) {
+          // Camera errors only where cameras were mapped.
+          if (m.rfind("camera_", 0) == 0 && trials.Num(i, "cameras_mapped") < 1) continue;
+          v.push_back(trials.Num(i, m));
+        }
+        const report::Stat st_ = report::Summarize(v);
+        row.push_back(v.empty() ? "" : D(st_.mean));
+        row.push_back(v.empty() ? "" : D(st_.se));
+      }
+      s.rows.push_back(row);
+    }
+  }
+  return s;
+}
+
+std::string CanonicalStrategiesCommand(const ExploreSuiteArgs& a, const nlohmann::json& p) {
+  std::string worlds, strategies, seeds;
+  for (const std::string& w : p["worlds"].get<std::vector<std::string>>())
+    worlds += (worlds.empty() ? "" : ",") + w;
+  for (const std::string& s : p["strategies"].get<std::vector<std::string>>())
+    strategies += (strategies.empty() ? "" : ",") + s;
+  for (uint64_t s : p["seeds"].get<std::vector<uint64_t>>())
+    seeds += " " + I(static_cast<long long>(s));
+  std::string cmd = "sightline report --suite strategies --out " + a.out + " --worlds " + worlds +
+                    " --strategies " + strategies + " --seeds" + seeds + " --max-distance " +
+                    D(p["max_distance_m"].get<double>()) + " --max-decisions " +
+                    I(p["max_decisions"].get<int>()) + " --particles " +
+                    I(p["particles"].get<int>());
+  if (a.shard != "1/1") cmd += " --shard " + a.shard;
+  cmd += " --threads " + I(a.threads);
+  return cmd;
+}
+
+void RenderStrategies(const nlohmann::json& p, const Table& trials, const std::string& dir,
+                      const std::string& command, const nlohmann::json& timing,
+                      const std::string& plot_script, bool no_figures) {
+  const fs::path out(dir);
+  const Table summary = StrategiesSummary(p, trials);
+  report::WriteCsv(summary, (out / "summary.csv").string());
+  const std::string figures = report::DrawFigures(
+      report::FindShipped(plot_script, "SIGHTLINE_SOURCE_DIR", ".", kStrategiesScript),
+      kStrategiesScript, dir, no_figures);
+  if (!figures.empty()) std::cerr << "sightline report: figures " << figures << "\n";
+
+  std::ostringstream md;
+  md << "# Exploration strategies on grid worlds\n\n"
+     << "Every strategy on every world and seed, each trial the online loop "
+        "(`exploration/explorer`) exactly as `sightline explore --world W --strategy S --seed "
+        "SEED --particles "
+     << p["particles"].get<int>() << " --max-distance " << D(p["max_distance_m"].get<double>())
+     << " --max-decisions " << p["max_decisions"].get<int>()
+     << "` runs it (trial threads = 1, so results do not depend on the thread count or "
+        "sharding; the decision times do).\n\n"
+     << "- command: `" << command << "`\n"
+     << "- version: " << SIGHTLINE_VERSION << "\n- seeds:";
+  for (uint64_t s : p["seeds"].get<std::vector<uint64_t>>()) md << " " << s;
+  md << "\n- worlds:";
+  for (const std::string& w : p["worlds"].get<std::vector<std::string>>()) md << " " << w;
+  md << "\n- " << trials.rows.size() << " trials; "
+     << (timing.contains("wall_s") ? Fmt(timing["wall_s"].get<double>(), "%.0f") + " s wall"
+                                   : std::string("merged"))
+     << "\n\n## Results (mean ± standard error over seeds)\n\n"
+     << "Trajectory error: the best particle's position against the truth at every "
+        "decision, averaged over the run. Camera errors: median over the mapped cameras, "
+        "averaged over the trials that mapped any.\n\n";
+  std::vector<std::string> header = {"world", "strategy", "trials", "finished"};
+  for (const auto& [m, label] : kMetrics) header.push_back(label);
+  std::vector<std::vector<std::string>> rows;
+  for (size_t i = 0; i < summary.rows.size(); ++i) {
+    std::vector<std::string> r = {summary.Str(i, "world"), summary.Str(i, "strategy"),
+                                  summary.Str(i, "trials"), summary.Str(i, "finished")};
+    for (const auto& [m, label] : kMetrics) {
+      const std::string& mean = summary.Str(i, m + "_mean");
+      r.push_back(mean.empty() ? "–" : mean + " ± " + summary.Str(i, m + "_se"));
+    }
+    rows.push_back(r);
+  }
+  md << report::MarkdownTable(header, rows) << "\n## Figures\n\n";
+  if (figures.empty()) {
+    md << "![explored area against distance](fig_explored_vs_distance.png)\n\n";
+    for (const auto& [m, label] : kMetrics) md << "![" << label << "](fig_" << m << ".png)\n\n";
+  } else {
+    md << "Figures " << figures << ".\n\n";
+  }
+  md << "Files: `trials.csv` (one row per trial), `timeline.csv` (one row per decision: "
+        "explored area against distance), `summary.csv`, `suite.json`; figures by `"
+     << kStrategiesScript << "` (PNG + SVG).\n";
+  io::TextWriter w((out / "report.md").string());
+  w.Write(md.str());
+  w.Commit();
+}
+
+int RunStrategies(const ExploreSuiteArgs& a) {
+  const Limits limits = LimitsOf(a, kStrategiesDefaults);
+  const auto [shard, shards] = report::ParseShard(a.shard);
+  std::vector<std::string> world_paths, world_names;
+  for (const std::string& w : SplitList(a.worlds)) {
+    world_paths.push_back(FindWorld(w));
+    world_names.push_back(WorldLabel(world_paths.back()));
+  }
+  if (world_paths.empty()) throw UsageError("--worlds: no world given");
+  std::vector<std::string> strategies =
+      a.strategies.empty() ? exploration::StrategyNames() : SplitList(a.strategies);
+  for (const std::string& s : strategies) {
+    const auto valid = exploration::StrategyNames();
+    if (std::find(valid.begin(), valid.end(), s) == valid.end()) {
+      throw UsageError("--strategies: unknown strategy '" + s + "'");
+    }
+  }
+  const std::vector<uint64_t> seeds = SeedList(a.seeds);
+  const nlohmann::json p = StrategiesParameters(world_names, strategies, seeds, limits);
+  std::vector<World> worlds;
+  for (const std::string& w : world_paths) worlds.push_back(io::ReadWorldFile(w));
+
+  std::vector<TrialSpec> specs;
+  int index = 0;
+  for (size_t w = 0; w < worlds.size(); ++w) {
+    for (const std::string& s : strategies) {
+      for (uint64_t seed : seeds) {
+        if (index++ % shards == shard - 1) specs.push_back({static_cast<int>(w), s, seed});
+      }
+    }
+  }
+  io::EnsureDirectory(a.out);
+  const int threads = a.threads > 0
+                          ? a.threads
+                          : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const auto start = std::chrono::steady_clock::now();
+  std::vector<Trial> trials(specs.size());
+  std::mutex mu;
+  int done = 0;
+  ParallelFor(static_cast<int>(specs.size()), threads, [&](int k) {
+    const TrialSpec& s = specs[static_cast<size_t>(k)];
+    trials[static_cast<size_t>(k)] =
+        RunTrial(worlds[static_cast<size_t>(s.world)], s.strategy, s.seed, limits);
+    std::lock_guard<std::mutex> lock(mu);
+    std::cerr << "sightline report: trial " << ++done << "/" << specs.size() << " ("
+              << world_names[static_cast<size_t>(s.world)] << ", " << s.strategy << ", seed "
+              << s.seed << ") " << Fmt(trials[static_cast<size_t>(k)].wall_s, "%.1f") << " s\n";
+  });
+  const double wall_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+
+  Table rows, timeline;
+  rows.header = kTrialHeader;
+  timeline.header = kTimelineHeader;
+  double trial_s = 0.0;
+  for (size_t k = 0; k < specs.size(); ++k) {
+    const std::string& w = world_names[static_cast<size_t>(specs[k].world)];
+    rows.rows.push_back(TrialCells(w, specs[k], trials[k]));
+    AppendTimeline(w, specs[k], trials[k], &timeline);
+    trial_s += trials[k].wall_s;
+  }
+  const fs::path out(a.out);
+  report::WriteCsv(rows, (out / "trials.csv").string());
+  report::WriteCsv(timeline, (out / "timeline.csv").string());
+  const std::string command = CanonicalStrategiesCommand(a, p);
+  const nlohmann::json timing = {
+      {"wall_s", wall_s}, {"threads", threads}, {"trials", specs.size()}, {"trial_s_sum", trial_s}};
+  report::WriteJson({{"version", SIGHTLINE_VERSION},
+                     {"command", command},
+                     {"shard", a.shard},
+                     {"timing", timing},
+                     {"parameters", p}},
+                    (out / "suite.json").string());
+  nlohmann::json summary = {
+      {"suite", "strategies"}, {"out", a.out}, {"shard", a.shard}, {"trials", specs.size()}};
+  if (shards == 1) {
+    RenderStrategies(p, rows, a.out, command, timing, a.plot_script, a.no_figures);
+    summary["report"] = (out / "report.md").string();
+  } else {
+    summary["merge"] = "sightline report merge --out DIR PARTS... (all " + I(shards) + " shards)";
+  }
+  std::cout << summary.dump(2) << std::endl;
+  return kExitOk;
+}
+
+// ---------------------------------------------------------- stachniss2005
+
+const std::vector<std::string> kKinds = {"exploration", "place_revisit", "loop_closing",
+                                         "camera_revisit", "origin"};
+
+// Three decisions for Fig. 4: the first that chose a loop closing or place
+// re-visit (the paper's interesting case), then evenly spread ones, all with
+// evaluated candidates.
+std::vector<int> PickDecisions(const exploration::LoopResult& r) {
+  std::vector<int> evaluated;
+  for (const exploration::DecisionRecord& d : r.records) {
+    bool any = false;
+    for (const exploration::CandidateAction& c : d.decision.candidates) any = any || c.gain;
+    if (any && d.decision.choice() != nullptr) evaluated.push_back(d.index);
+  }
+  std::vector<int> picked;
+  for (const exploration::DecisionRecord& d : r.records) {
+    const exploration::CandidateAction* c = d.decision.choice();
+    if (c &&
+        (c->kind == exploration::ActionKind::kLoopClosing ||
+         c->kind == exploration::ActionKind::kPlaceRevisit) &&
+        std::find(evaluated.begin(), evaluated.end(), d.index) != evaluated.end()) {
+      picked.push_back(d.index);
+      break;
+    }
+  }
+  for (int q = 0; q < 4 && picked.size() < 3 && !evaluated.empty(); ++q) {
+    const int i = evaluated[static_cast<size_t>(q * (evaluated.size() - 1) / 3)];
+    if (std::find(picked.begin(), picked.end(), i) == picked.end()) picked.push_back(i);
+  }
+  for (size_t k = 0; k < evaluated.size() && picked.size() < 3; ++k) {
+    if (std::find(picked.begin(), picked.end(), evaluated[k]) == picked.end())
+      picked.push_back(evaluated[k]);
+  }
+  std::sort(picked.begin(), picked.end());
+  return picked;
+}
+
+int RunStachniss2005(const ExploreSuiteArgs& a) {
+  const Limits limits = LimitsOf(a, kStachnissDefaults);
+  const std::string world_path = a.world.empty() ? FindWorld("loop") : FindWorld(a.world);
+  const World world = io::ReadWorldFile(world_path);
+  io::EnsureDirectory(a.out);
+  const fs::path out(a.out);
+  const std::vector<std::string> strategies = {"infogain", "nearest-frontier"};
+  std::vector<Trial> trials(strategies.size());
+  const auto start = std::chrono::steady_clock::now();
+  ParallelFor(static_cast<int>(strategies.size()), a.threads, [&](int k) {
+    trials[static_cast<size_t>(k)] =
+        RunTrial(world, strategies[static_cast<size_t>(k)], a.seed, limits);
+  });
+  const double wall_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const exploration::LoopResult& info = trials[0].result;
+
+  // Fig. 5: entropies against time (Stachniss 2005 Eq. 11: the joint
+  // entropy is the trajectory's plus the particles' weighted map entropy).
+  Table entropy;
+  entropy.header = {"decision",           "time_s",        "distance_m", "map_entropy",
+                    "trajectory_entropy", "total_entropy", "chosen_kind"};
+  for (const exploration::DecisionRecord& d : info.records) {
+    const exploration::CandidateAction* c = d.decision.choice();
+    entropy.rows.push_back({I(d.index), D(d.time_s), D(d.distance_m), D(d.map_entropy),
+                            D(d.trajectory_entropy), D(d.map_entropy + d.trajectory_entropy),
+                            c ? exploration::ActionKindName(c->kind) : "done"});
+  }
+  report::WriteCsv(entropy, (out / "entropy.csv").string());
+
+  // Fig. 4: E[U] = E[I] - alpha * cost of every candidate at three decisions.
+  Table utilities;
+  utilities.header = {"decision",  "time_s", "index",   "kind",  "label",
+                      "gain_nats", "cost",   "utility", "chosen"};
+  const std::vector<int> picked = PickDecisions(info);
+  for (int i : picked) {
+    const exploration::DecisionRecord& d = info.records[static_cast<size_t>(i)];
+    for (size_t k = 0; k < d.decision.candidates.size(); ++k) {
+      const exploration::CandidateAction& c = d.decision.candidates[k];
+      if (!c.gain) continue;
+      utilities.rows.push_back({I(d.index), D(d.time_s), I(static_cast<long long>(k)),
+                                exploration::ActionKindName(c.kind), Cell(c.label),
+                                D(c.gain->total_nats), D(c.cost), D(c.utility),
+                                I(static_cast<int>(k) == d.decision.chosen ? 1 : 0)});
+    }
+  }
+  report::WriteCsv(utilities, (out / "utilities.csv").string());
+
+  // Fig. 7: which kinds of action each strategy chose.
+  Table actions;
+  actions.header = {"strategy"};
+  for (const std::string& k : kKinds) actions.header.push_back(k);
+  for (const char* c : {"decisions", "distance_m", "explored_fraction", "final_total_entropy"})
+    actions.header.push_back(c);
+  for (size_t s = 0; s < strategies.size(); ++s) {
+    const exploration::LoopResult& r = trials[s].result;
+    std::map<std::string, int> counts;
+    for (const exploration::DecisionRecord& d : r.records) {
+      if (const exploration::CandidateAction* c = d.decision.choice())
+        ++counts[exploration::ActionKindName(c->kind)];
+    }
+    std::vector<std::string> row = {strategies[s]};
+    for (const std::string& k : kKinds) row.push_back(I(counts[k]));
+    const double h = r.records.empty()
+                         ? 0.0
+                         : r.records.back().map_entropy + r.records.back().trajectory_entropy;
+    row.push_back(I(static_cast<long long>(r.records.size())));
+    row.push_back(D(r.distance_m));
+    row.push_back(D(r.final_score.explored_fraction));
+    row.push_back(D(h));
+    actions.rows.push_back(row);
+  }
+  report::WriteCsv(actions, (out / "actions.csv").string());
+
+  std::string command = "sightline report --suite stachniss2005 --out " + a.out + " --world " +
+                        WorldLabel(world_path) + " --seed " + I(static_cast<long long>(a.seed)) +
+                        " --max-distance " + D(limits.max_distance_m) + " --max-decisions " +
+                        I(limits.max_decisions) + " --particles " + I(limits.particles);
+  report::WriteJson({{"version", SIGHTLINE_VERSION},
+                     {"command", command},
+                     {"timing", {{"wall_s", wall_s}}},
+                     {"parameters",
+                      {{"suite", "stachniss2005"},
+                       {"world", world_path},
+                       {"seed", a.seed},
+                       {"max_distance_m", limits.max_distance_m},
+                       {"max_decisions", limits.max_decisions},
+                       {"particles", limits.particles}}}},
+                    (out / "suite.json").string());
+  const std::string figures = report::DrawFigures(
+      report::FindShipped(a.plot_script, "SIGHTLINE_SOURCE_DIR", ".", kStachnissScript),
+      kStachnissScript, a.out, a.no_figures);
+  if (!figures.empty()) std::cerr << "sightline report: figures " << figures << "\n";
+
+  std::ostringstream md;
+  md << "# Stachniss, Grisetti & Burgard 2005 on the " << world.name << " world\n\n"
+     << "- command: `" << command << "`\n- version: " << SIGHTLINE_VERSION << "\n- seed: " << a.seed
+     << " (simulator and filters; both strategies)\n- " << Fmt(wall_s, "%.0f") << " s wall\n\n"
+     << "## Entropy against time (Fig. 5)\n\n"
+     << "infogain: " << info.records.size() << " decisions, " << Fmt(info.distance_m, "%.1f")
+     << " m, stop: " << info.stop_reason << ". ";
+  if (!info.records.empty()) {
+    const auto& f = info.records.front();
+    const auto& l = info.records.back();
+    md << "Total entropy " << Fmt(f.map_entropy + f.trajectory_entropy, "%.1f") << " -> "
+       << Fmt(l.map_entropy + l.trajectory_entropy, "%.1f") << " nats (map "
+       << Fmt(f.map_entropy, "%.1f") << " -> " << Fmt(l.map_entropy, "%.1f") << ", trajectory "
+       << Fmt(f.trajectory_entropy, "%.1f") << " -> " << Fmt(l.trajectory_entropy, "%.1f") << "). ";
+    int closings = 0;
+    for (const auto& r : entropy.rows) closings += r.back() == "loop_closing" ? 1 : 0;
+    md << closings << " loop-closing action(s) chosen (marked in the figure).";
+  }
+  md << "\n\n"
+     << (figures.empty() ? "![entropy](fig5_entropy.png)\n\n" : "")
+     << "## Expected utilities at three decisions (Fig. 4)\n\nDecisions";
+  for (int i : picked) md << " " << i;
+  md << "; E[U] = E[I] - alpha * cost per candidate, the chosen one marked.\n\n"
+     << (figures.empty() ? "![utilities](fig4_utilities.png)\n\n" : "")
+     << "## Actions chosen by strategy (Fig. 7)\n\n";
+  std::vector<std::vector<std::string>> rows;
+  for (const auto& r : actions.rows) rows.push_back(r);
+  md << report::MarkdownTable(actions.header, rows) << "\n"
+     << (figures.empty() ? "![actions](fig7_actions.png)\n\n" : "Figures " + figures + ".\n\n")
+     << "Files: `entropy.csv`, `utilities.csv`, `actions.csv`, `suite.json`; figures by `"
+     << kStachnissScript << "` (PNG + SVG).\n";
+  io::TextWriter w((out / "report.md").string());
+  w.Write(md.str());
+  w.Commit();
+  std::cout << nlohmann::json({{"suite", "stachniss2005"},
+                               {"out", a.out},
+                               {"decisions", info.records.size()},
+                               {"report", (out / "report.md").string()}})
+                   .dump(2)
+            << std::endl;
+  return kExitOk;
+}
+
+}  // namespace
+
+void AddExploreSuiteOptions(CLI::App* report, ExploreSuiteArgs* args) {
+  report
+      ->add_option("--worlds", args->worlds,
+                   "strategies: comma list of shipped world names or world.yaml paths")
+      ->capture_default_str();
+  report->add_option("--strategies", args->strategies, "strategies: comma list (default: all)");
+  report->add_option("--max-distance", args->max_distance_m,
+                     "strategies, stachniss2005: metres per trial (default " +
+                         D(kStrategiesDefaults.max_distance_m) + ", " +
+                         D(kStachnissDefaults.max_distance_m) + ")");
+  report->add_option("--max-decisions", args->max_decisions,
+                     "strategies, stachniss2005: decisions per trial (default " +
+                         I(kStrategiesDefaults.max_decisions) + ", " +
+                         I(kStachnissDefaults.max_decisions) + ")");
+  report->add_option("--particles", args->particles,
+                     "strategies, stachniss2005: RBPF particles (default " +
+                         I(kStrategiesDefaults.particles) + ")");
+  report->add_option("--world", args->world, "stachniss2005: world (default: loop)");
+  report->add_option("--seed", args->seed, "stachniss2005: seed")->capture_default_str();
+}
+
+bool IsExploreSuite(const std::string& suite) {
+  return suite == "strategies" || suite == "stachniss2005";
+}
+
+int RunExploreSuite(const ExploreSuiteArgs& args) {
+  return args.suite == "strategies" ? RunStrategies(args) : RunStachniss2005(args);
+}
+
+bool MergeExploreSuite(const std::vector<std::string>& parts, const std::string& out,
+                       const std::string& plot_script, bool no_figures, int* exit_code) {
+  const auto manifest = [](const std::string& part) {
+    const std::string path = (fs::path(part) / "suite.json").string();
+    std::ifstream in(path);
+    if (!in) throw InputError(path, 0, "cannot read the shard's suite.json");
+    try {
+      return std::make_pair(path, nlohmann::json::parse(in));
+    } catch (const std::exception& e) {
+      throw InputError(path, 0, std::string("not JSON: ") + e.what());
+    }
+  };
+  const auto first = manifest(parts.front());
+  if (!first.second.contains("parameters") ||
+      first.second["parameters"].value("suite", "") != "strategies") {
+    return false;
+  }
+  const nlohmann::json p = first.second["parameters"];
+  Table trials, timeline;
+  trials.header = kTrialHeader;
+  timeline.header = kTimelineHeader;
+  std::set<int> seen;
+  int shards = 0;
+  for (const std::string& part : parts) {
+    const auto [path, j] = manifest(part);
+    if (!j.contains("parameters") || j["parameters"] != p) {
+      throw InputError(path, 0,
+                       "the suite's parameters differ from those of " + parts.front() +
+                           " (a part of another suite)");
+    }
+    const auto [k, n] = report::ParseShard(j.value("shard", "1/1"));
+    if (shards != 0 && n != shards) throw InputError(path, 0, "shards of different splits");
+    shards = n;
+    if (!seen.insert(k).second) throw InputError(path, 0, "shard " + I(k) + " is given twice");
+    for (auto [name, table] :
+         {std::make_pair("trials.csv", &trials), std::make_pair("timeline.csv", &timeline)}) {
+      const Table t = report::ReadCsv((fs::path(part) / name).string());
+      if (t.header != table->header) throw InputError(t.path, 1, "unexpected columns");
+      table->rows.insert(table->rows.end(), t.rows.begin(), t.rows.end());
+    }
+  }
+  if (static_cast<int>(seen.size()) != shards)
+    throw InputError("report merge: " + I(shards - static_cast<int>(seen.size())) +
+                     " shard(s) missing");
+  SortRows(p, &trials);
+  SortRows(p, &timeline);
+  io::EnsureDirectory(out);
+  report::WriteCsv(trials, (fs::path(out) / "trials.csv").string());
+  report::WriteCsv(timeline, (fs::path(out) / "timeline.csv").string());
+  std::string command = "sightline report merge --out " + out;
+  for (const std::string& part : parts) command += " " + part;
+  report::WriteJson({{"version", SIGHTLINE_VERSION},
+                     {"command", command},
+                     {"shard", "1/1"},
+                     {"timing", {{"parts", parts.size()}}},
+                     {"parameters", p}},
+                    (fs::path(out) / "suite.json").string());
+  RenderStrategies(p, trials, out, command, {{"parts", parts.size()}}, plot_script, no_figures);
+  std::cout << nlohmann::json({{"suite", "strategies"},
+                               {"out", out},
+                               {"parts", parts.size()},
+                               {"report", (fs::path(out) / "report.md").string()}})
+                   .dump(2)
+            << std::endl;
+  *exit_code = kExitOk;
+  return true;
+}
+
+}  // namespace sightline::cli
