@@ -40,6 +40,13 @@ inline camnet::CameraNetworkEkfOptions ExplorationEkfOptions() {
   return o;
 }
 
+// Exploration plans keep a robot radius from unknown space too.
+inline planning::CostMapOptions ExplorationCostMapOptions() {
+  planning::CostMapOptions o;
+  o.inflate_unknown = true;
+  return o;
+}
+
 inline planning::FrontierOptions ExplorationFrontierOptions() {
   planning::FrontierOptions o;
   o.goal_search_margin_m = 2.0;
@@ -49,7 +56,7 @@ inline planning::FrontierOptions ExplorationFrontierOptions() {
 struct ExplorerOptions {
   rbpf::RbpfOptions rbpf;
   camnet::CameraNetworkEkfOptions ekf = ExplorationEkfOptions();
-  planning::CostMapOptions costmap;
+  planning::CostMapOptions costmap = ExplorationCostMapOptions();
   // Goals up to 2 m from their frontier: where the robot stopped, cells seen
   // once (p = 0.4, not yet free) form a band the planner does not enter.
   planning::FrontierOptions frontiers = ExplorationFrontierOptions();

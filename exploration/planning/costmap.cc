@@ -180,7 +180,11 @@ CostMap::CostMap(const grid::OccupancyGrid& grid, const CostMapOptions& options)
       const CellIndex c{mx0 + mx, my0 + my};
       const grid::Cell& cell = grid.At(c);
       const bool occupied = cell.observations > 0 && grid.IsOccupied(c);
-      occupied_row[mx] = occupied ? 0.0f : kInf;
+      // Never-observed cells may hide walls: with inflate_unknown they keep
+      // the robot a radius away like walls do (paths hugging the unknown
+      // side of a frontier are where a real robot hits what it has not seen).
+      const bool obstacle = occupied || (options.inflate_unknown && cell.observations == 0);
+      occupied_row[mx] = obstacle ? 0.0f : kInf;
       if (cell.observations == 0) continue;
       const size_t i = row + mx / k;
       max_log_odds[i] = std::max(max_log_odds[i], cell.log_odds);

@@ -69,6 +69,9 @@ struct CostMapOptions {
   double inflation_radius_m = 0.5;
   // Whether the robot centre may enter unknown cells (cost as p_occ = 0.5).
   bool unknown_is_traversable = false;
+  // Inflate never-observed map cells like occupied ones (Clearance() then
+  // measures the distance to walls and unknown space).
+  bool inflate_unknown = false;
 
   bool IsValid(std::string* why) const;
 };

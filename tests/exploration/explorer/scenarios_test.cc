@@ -129,7 +129,8 @@ TEST(Scenarios, InfoGainClosesTheLoopThroughUnknownTerrain) {
   ASSERT_GT(origin->length_m, 60.0) << "the start must be reachable only the long way round";
   CandidateAction gap = Action(ActionKind::kExploration, "loop closure and unknown terrain",
                                Polyline(robot, {{1.0, robot.y}, {1.0, 1.0}, {5.0, 1.0}}));
-  gap.cost = gap.length_m * frontier->cost / std::max(frontier->length_m, 1e-9);
+  // Priced like corridor driving on the map (the long way's cost per metre).
+  gap.cost = gap.length_m * origin->cost / std::max(origin->length_m, 1e-9);
   std::vector<CandidateAction> actions{*frontier, *origin, gap};
   actions[0].label = "unknown terrain (nearest frontier)";
   actions[1].label = "loop closure over mapped ground (the start, the long way)";

@@ -187,6 +187,16 @@ TEST(CostMap, UnknownCellsAreTraversableOnlyWhenAllowed) {
   EXPECT_NEAR(costmap.Cost(outside), 1.0 + 0.5 * options.occupancy_cost_weight, 1e-6);
   // Unknown space is not an obstacle: the free area is not inflated.
   EXPECT_TRUE(std::isinf(costmap.Clearance(costmap.WorldToCell({0.5, 0.5}))));
+  // ... unless asked: then the 1 m x 1 m free square keeps a robot radius
+  // from its unknown surroundings, and only its centre stays enterable.
+  CostMapOptions cautious;
+  cautious.inflate_unknown = true;
+  cautious.robot_radius_m = 0.25;
+  const CostMap inflated(grid, cautious);
+  EXPECT_TRUE(inflated.Traversable(Eigen::Vector2d(0.5, 0.5)));
+  EXPECT_FALSE(inflated.Traversable(Eigen::Vector2d(0.1, 0.5)));
+  EXPECT_FALSE(inflated.Traversable(Eigen::Vector2d(0.5, 0.9)));
+  EXPECT_LT(inflated.Clearance(inflated.WorldToCell({0.5, 0.5})), 0.5);
 }
 
 TEST(CostMap, SegmentCostIsTheLineIntegralAndWallsBlockTheView) {
