@@ -16,6 +16,24 @@ camnet::CameraNetworkEkfOptions EkfOptionsFor(const ExplorerOptions& o) {
 }
 }  // namespace
 
+void ConfigureForWorld(const World& world, ExplorerOptions* o) {
+  o->ekf.pixel_noise_stddev_px = world.pixel_noise_stddev_px;
+  o->ekf.odometry_noise = world.odometry_noise;
+  o->costmap.robot_radius_m = world.robot_radius_m + 0.05;
+}
+
+std::vector<camnet::NetworkCamera> NetworkCamerasOf(const World& world) {
+  std::vector<camnet::NetworkCamera> cameras;
+  for (const CameraSpec& c : world.cameras) {
+    camnet::NetworkCamera n;
+    n.id = c.id;
+    n.intrinsics = c.intrinsics;
+    n.max_detection_range_m = c.max_detection_range_m;
+    cameras.push_back(n);
+  }
+  return cameras;
+}
+
 Explorer::Explorer(const ExplorerOptions& options, const TargetModel& target,
                    const std::vector<camnet::NetworkCamera>& cameras,
                    const Pose2& initial_pose_map_robot, uint64_t seed)

@@ -29,6 +29,7 @@
 #include "exploration/planning/frontiers.h"
 #include "frontends/sensors/robot_model.h"
 #include "frontends/sensors/sensor_data.h"
+#include "frontends/sensors/world.h"
 
 namespace sightline::exploration {
 
@@ -74,6 +75,13 @@ struct ExplorerOptions {
   EkfMotion ekf_motion = EkfMotion::kRbpfCorrected;
   std::array<double, 4> corrected_motion_alphas{1e-5, 1e-7, 1e-4, 1e-6};
 };
+
+// The filters' sensor models and the costmap's robot radius (plus a 5 cm
+// margin) from a world's description.
+void ConfigureForWorld(const World& world, ExplorerOptions* options);
+// The world's cameras as the network EKF knows them (ids, intrinsics,
+// detection range; their poses are what it estimates).
+std::vector<camnet::NetworkCamera> NetworkCamerasOf(const World& world);
 
 class Explorer {
  public:

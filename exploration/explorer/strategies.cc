@@ -91,6 +91,19 @@ class FrontierOrder {
   int64_t next_birth_ = 0;
 };
 
+// The exploration candidate discovered last (ties: the cheapest), or -1.
+int NewestFrontier(const std::vector<CandidateAction>& c, const std::vector<int64_t>& birth) {
+  int best = -1;
+  for (size_t i = 0; i < c.size(); ++i) {
+    if (birth[i] < 0) continue;
+    const size_t b = static_cast<size_t>(best);
+    if (best < 0 || birth[i] > birth[b] || (birth[i] == birth[b] && c[i].cost < c[b].cost)) {
+      best = static_cast<int>(i);
+    }
+  }
+  return best;
+}
+
 class InfoGainStrategy final : public Strategy {
  public:
   explicit InfoGainStrategy(const StrategyOptions& o) : options_(o) {}
@@ -147,15 +160,7 @@ class DepthFirstStrategy final : public Strategy {
   std::string Name() const override { return "dfs"; }
   Decision Decide(DecisionContext& ctx) override {
     const std::vector<int64_t> birth = order_.Update(ctx.candidates);
-    int best = -1;
-    for (size_t i = 0; i < ctx.candidates.size(); ++i) {
-      if (birth[i] < 0) continue;
-      if (best < 0 || birth[i] > birth[static_cast<size_t>(best)] ||
-          (birth[i] == birth[static_cast<size_t>(best)] &&
-           ctx.candidates[i].cost < ctx.candidates[static_cast<size_t>(best)].cost)) {
-        best = static_cast<int>(i);
-      }
-    }
+    const int best = NewestFrontier(ctx.candidates, birth);
     if (best < 0) return Done(ctx, "no reachable frontier left");
     return Choose(ctx, best, "most recently discovered frontier (depth first)");
   }
@@ -175,15 +180,7 @@ class ReturnStrategy final : public Strategy {
   Decision Decide(DecisionContext& ctx) override {
     const std::vector<int64_t> birth = order_.Update(ctx.candidates);
     if (!returning_) {
-      int best = -1;
-      for (size_t i = 0; i < ctx.candidates.size(); ++i) {
-        if (birth[i] < 0) continue;
-        if (best < 0 || birth[i] > birth[static_cast<size_t>(best)] ||
-            (birth[i] == birth[static_cast<size_t>(best)] &&
-             ctx.candidates[i].cost < ctx.candidates[static_cast<size_t>(best)].cost)) {
-          best = static_cast<int>(i);
-        }
-      }
+      const int best = NewestFrontier(ctx.candidates, birth);
       if (best < 0) return Done(ctx, "no reachable frontier left");
       returning_ = true;
       return Choose(ctx, best, "next frontier (depth first)");

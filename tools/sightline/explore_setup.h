@@ -14,23 +14,12 @@ namespace sightline::cli {
 
 // The filters' sensor models and the costmap's robot radius from the world.
 inline void ConfigureExplorerForWorld(const World& world, exploration::ExplorerOptions* o) {
-  o->ekf.pixel_noise_stddev_px = world.pixel_noise_stddev_px;
-  o->ekf.odometry_noise = world.odometry_noise;
-  o->costmap.robot_radius_m = world.robot_radius_m + 0.05;
+  exploration::ConfigureForWorld(world, o);
 }
 
-// The world's cameras as the network EKF knows them (ids, intrinsics,
-// detection range; their poses are what it estimates).
+// The world's cameras as the network EKF knows them.
 inline std::vector<camnet::NetworkCamera> NetworkCameras(const World& world) {
-  std::vector<camnet::NetworkCamera> cameras;
-  for (const CameraSpec& c : world.cameras) {
-    camnet::NetworkCamera n;
-    n.id = c.id;
-    n.intrinsics = c.intrinsics;
-    n.max_detection_range_m = c.max_detection_range_m;
-    cameras.push_back(n);
-  }
-  return cameras;
+  return exploration::NetworkCamerasOf(world);
 }
 
 }  // namespace sightline::cli

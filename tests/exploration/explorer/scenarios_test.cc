@@ -16,25 +16,11 @@
 namespace sightline::exploration {
 namespace {
 
-std::vector<camnet::NetworkCamera> Cameras(const World& world) {
-  std::vector<camnet::NetworkCamera> out;
-  for (const CameraSpec& c : world.cameras) {
-    camnet::NetworkCamera n;
-    n.id = c.id;
-    n.intrinsics = c.intrinsics;
-    n.max_detection_range_m = c.max_detection_range_m;
-    out.push_back(n);
-  }
-  return out;
-}
-
 ExplorerOptions Options(const World& world, const std::string& strategy, int particles) {
   ExplorerOptions o;
   o.strategy_name = strategy;
   o.rbpf.num_particles = particles;
-  o.ekf.pixel_noise_stddev_px = world.pixel_noise_stddev_px;
-  o.ekf.odometry_noise = world.odometry_noise;
-  o.costmap.robot_radius_m = world.robot_radius_m + 0.05;
+  ConfigureForWorld(world, &o);
   return o;
 }
 
@@ -93,7 +79,7 @@ TEST(Scenarios, InfoGainClosesTheLoopThroughUnknownTerrain) {
   ExplorerOptions o = Options(world, "infogain", 20);
   o.rbpf.motion_alphas = {0.05, 0.01, 0.05, 0.01};
   o.strategy.alpha = 0.5;
-  Explorer explorer(o, world.target, Cameras(world), world.start_pose_map_robot, 11);
+  Explorer explorer(o, world.target, NetworkCamerasOf(world), world.start_pose_map_robot, 11);
   sim.DrivePath({{{39.0, 1.0}, {}}, {{39.0, 13.0}, {}}, {{14.0, 13.0}, {}}});
   Feed(sim.log(), 0, &explorer);
 
@@ -191,7 +177,7 @@ TEST(Scenarios, InfoGainReturnsTowardsTheStartInALoopFreeCorridor) {
   sim::Simulator sim(world, {}, 4);
   ExplorerOptions o = Options(world, "infogain", 15);
   o.rbpf.motion_alphas = {0.05, 0.01, 0.05, 0.01};
-  Explorer explorer(o, world.target, Cameras(world), world.start_pose_map_robot, 4);
+  Explorer explorer(o, world.target, NetworkCamerasOf(world), world.start_pose_map_robot, 4);
   LoopOptions lo;
   lo.max_decisions = 25;
   lo.max_distance_m = 120.0;
