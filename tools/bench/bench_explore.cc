@@ -31,18 +31,9 @@ std::unique_ptr<Explorer> Explored(int particles, int threads) {
   const World& world = Hospital();
   ExplorerOptions o;
   o.rbpf.num_particles = particles;
-  o.ekf.pixel_noise_stddev_px = world.pixel_noise_stddev_px;
-  o.ekf.odometry_noise = world.odometry_noise;
-  o.costmap.robot_radius_m = world.robot_radius_m + 0.05;
   o.strategy.threads = threads;
-  std::vector<camnet::NetworkCamera> cameras;
-  for (const CameraSpec& c : world.cameras) {
-    camnet::NetworkCamera n;
-    n.id = c.id;
-    n.intrinsics = c.intrinsics;
-    n.max_detection_range_m = c.max_detection_range_m;
-    cameras.push_back(n);
-  }
+  ConfigureForWorld(world, &o);
+  const std::vector<camnet::NetworkCamera> cameras = NetworkCamerasOf(world);
   auto e = std::make_unique<Explorer>(o, world.target, cameras, world.start_pose_map_robot, 1);
   std::vector<Waypoint> path = io::ReadPathFile(kData + "/worlds/hospital/demo_path.txt");
   path.resize(std::min<size_t>(path.size(), 6));
