@@ -83,6 +83,7 @@ class OccupancyGrid {
  public:
   static constexpr int kTileBits = 6;  // 64 x 64 cells per tile
   static constexpr int kTileSize = 1 << kTileBits;
+  static constexpr int kTileMask = kTileSize - 1;
 
   // Throws InputError when !options.IsValid().
   explicit OccupancyGrid(const GridOptions& options);
@@ -116,6 +117,21 @@ class OccupancyGrid {
   bool IsOccupied(const CellIndex& c) const { return At(c).log_odds > occupied_log_odds_; }
   bool IsFree(const CellIndex& c) const { return At(c).log_odds < free_log_odds_; }
   bool IsKnown(const CellIndex& c) const { return At(c).observations > 0; }
+  // Fast neighbourhood reads (the scan matcher's inner loop): when the cells
+  // [lo, hi] all lie in one tile, sets *one_tile and returns that tile's
+  // cells (nullptr if the tile does not exist: every cell unknown), indexed
+  // by LocalIndex. Otherwise *one_tile = false: read cell by cell with At.
+  const Cell* TileCells(const CellIndex& lo, const CellIndex& hi, bool* one_tile) const {
+    const int tx = lo.x >> kTileBits, ty = lo.y >> kTileBits;
+    *one_tile = tx == (hi.x >> kTileBits) && ty == (hi.y >> kTileBits);
+    if (!*one_tile) return nullptr;
+    const Tile* t = FindTile(tx, ty);
+    return t != nullptr ? t->cells.data() : nullptr;
+  }
+  static int LocalIndex(const CellIndex& c) {
+    return ((c.y & kTileMask) << kTileBits) | (c.x & kTileMask);
+  }
+  float occupied_log_odds() const { return occupied_log_odds_; }
   // The world position of the cell's mean hit (the cell centre if no hits).
   Eigen::Vector2d HitPosition(const CellIndex& c) const {
     const Cell& cell = At(c);
@@ -170,10 +186,6 @@ class OccupancyGrid {
   class Writer;
 
   static constexpr Cell kUnknownCell{};
-  static constexpr int kTileMask = kTileSize - 1;
-  static int LocalIndex(const CellIndex& c) {
-    return ((c.y & kTileMask) << kTileBits) | (c.x & kTileMask);
-  }
   // Tile coordinates are floor(cell / kTileSize): '>>' on negative ints is
   // an arithmetic shift (GCC, Clang; guaranteed from C++20).
   const Tile* FindTile(int tx, int ty) const {

@@ -122,7 +122,7 @@ UpdateReport RbpfMapper::AddScan(const LaserScan& scan) {
       const MapEstimate est = matcher_.MapRefine(p.map, prepared, match.pose, predicted, prior_info,
                                                  options_.proposal_information_scale);
       const Eigen::LLT<Eigen::Matrix3d> info_llt(est.information);
-      const double ll = matcher_.Evaluate(p.map, prepared, est.pose).log_likelihood;
+      const double ll = matcher_.LogLikelihood(p.map, prepared, est.pose);
       if (info_llt.info() == Eigen::Success) {
         // Sigma = L^-T L^-1 for information = L L^T: sample = x* + L^-T n.
         const Eigen::Vector3d n3(rng.Gaussian(), rng.Gaussian(), rng.Gaussian());
@@ -148,7 +148,7 @@ UpdateReport RbpfMapper::AddScan(const LaserScan& scan) {
         for (int iy = -k; iy <= k; ++iy)
           for (int ia = -k; ia <= k; ++ia) {
             const Pose2 x(match.pose.x + ix * dl, match.pose.y + iy * dl, match.pose.yaw + ia * da);
-            const double ll = matcher_.Evaluate(p.map, prepared, x).log_likelihood;
+            const double ll = matcher_.LogLikelihood(p.map, prepared, x);
             xs.push_back(x.vector());
             log_tau.push_back(ll + motion_.LogLikelihood(p.pose, x, odom_from, odom_to));
           }
@@ -179,7 +179,7 @@ UpdateReport RbpfMapper::AddScan(const LaserScan& scan) {
       matched[i] = 1;
     } else {
       new_pose = motion_.Sample(p.pose, odom_from, odom_to, rng);
-      delta_log_weight = matcher_.Evaluate(p.map, prepared, new_pose).log_likelihood;
+      delta_log_weight = matcher_.LogLikelihood(p.map, prepared, new_pose);
     }
     p.pose = new_pose;
     p.log_weight += delta_log_weight;

@@ -84,11 +84,6 @@ PreparedScan ScanMatcher::Prepare(const LaserScan& scan, double resolution_m) co
   return out;
 }
 
-MatchEvaluation ScanMatcher::Evaluate(const grid::OccupancyGrid& map, const PreparedScan& scan,
-                                      const Pose2& pose) const {
-  return Evaluate(map, scan, pose, options_.score_sigma_m, 1);
-}
-
 namespace {
 
 // The best match of one beam: the mean hit position of the nearest occupied
@@ -100,6 +95,37 @@ inline bool FindMatch(const grid::OccupancyGrid& map, const Eigen::Vector2d& hit
   const CellIndex ifree = map.WorldToCell(free);
   const int fdx = ifree.x - ih.x, fdy = ifree.y - ih.y;
   double best = std::numeric_limits<double>::infinity();
+  // Fast path (~85% of the calls): the kernel and its free cells lie in one
+  // tile, read directly from it. Same arithmetic as the general path below.
+  const int r = k + std::max(std::abs(fdx), std::abs(fdy));
+  bool one_tile = false;
+  const grid::Cell* cells = map.TileCells({ih.x - r, ih.y - r}, {ih.x + r, ih.y + r}, &one_tile);
+  if (one_tile) {
+    if (cells == nullptr) {
+      *d2 = best;
+      return false;
+    }
+    const float occupied = map.occupied_log_odds();
+    const double res = map.resolution_m();
+    for (int dx = -k; dx <= k; ++dx) {
+      for (int dy = -k; dy <= k; ++dy) {
+        const CellIndex cell{ih.x + dx, ih.y + dy};
+        const grid::Cell& c = cells[grid::OccupancyGrid::LocalIndex(cell)];
+        if (!(c.log_odds > occupied)) continue;
+        if (cells[grid::OccupancyGrid::LocalIndex({cell.x + fdx, cell.y + fdy})].log_odds > 0.0f)
+          continue;
+        const Eigen::Vector2d m =
+            res * Eigen::Vector2d(cell.x + c.hit_mean_x, cell.y + c.hit_mean_y);
+        const double d = (m - hit).squaredNorm();
+        if (d < best) {
+          best = d;
+          *match = m;
+        }
+      }
+    }
+    *d2 = best;
+    return best < std::numeric_limits<double>::infinity();
+  }
   for (int dx = -k; dx <= k; ++dx) {
     for (int dy = -k; dy <= k; ++dy) {
       const CellIndex cell{ih.x + dx, ih.y + dy};
@@ -121,18 +147,34 @@ inline bool FindMatch(const grid::OccupancyGrid& map, const Eigen::Vector2d& hit
 
 }  // namespace
 
-MatchEvaluation ScanMatcher::Evaluate(const grid::OccupancyGrid& map, const PreparedScan& scan,
-                                      const Pose2& pose, double score_sigma_m,
-                                      size_t stride) const {
+namespace {
+
+// Pruning thresholds sit this far below the best score so far: a pruned pose
+// scores less than the best by more than any rounding of the sums.
+constexpr double kPruneMargin = 1e-6;
+
+// Score (sum of exp kernels) and/or log-likelihood of the scan at 'pose';
+// the exp is skipped when the score is not wanted (the proposal's 27
+// evaluations per particle need only the likelihood).
+template <bool kScore, bool kLikelihood>
+MatchEvaluation EvaluateBeams(const grid::OccupancyGrid& map, const PreparedScan& scan,
+                              const Pose2& pose, int k, double score_sigma_m,
+                              double likelihood_sigma_m, size_t stride,
+                              double prune_below = -std::numeric_limits<double>::infinity()) {
   MatchEvaluation e;
   const double c = std::cos(pose.yaw), s = std::sin(pose.yaw);
-  const int k = options_.kernel_cells;
   const double inv_score_sigma = 1.0 / (2.0 * score_sigma_m * score_sigma_m);
-  const double inv_ll_sigma =
-      1.0 / (2.0 * options_.likelihood_sigma_m * options_.likelihood_sigma_m);
+  const double inv_ll_sigma = 1.0 / (2.0 * likelihood_sigma_m * likelihood_sigma_m);
   const double d_max = (k + 1) * map.resolution_m();
   const double unmatched_ll = -d_max * d_max * inv_ll_sigma;
+  // Beams still to evaluate, each adding at most exp(0) = 1 to the score.
+  double remaining = static_cast<double>((scan.size() + stride - 1) / stride);
   for (size_t i = 0; i < scan.size(); i += stride) {
+    if (kScore && !kLikelihood && e.score + remaining < prune_below) {
+      e.pruned = true;
+      return e;
+    }
+    remaining -= 1.0;
     const Eigen::Vector2d& pe = scan.end_points_robot[i];
     const Eigen::Vector2d& pf = scan.free_points_robot[i];
     const Eigen::Vector2d hit(pose.x + c * pe.x() - s * pe.y(), pose.y + s * pe.x() + c * pe.y());
@@ -140,14 +182,36 @@ MatchEvaluation ScanMatcher::Evaluate(const grid::OccupancyGrid& map, const Prep
     Eigen::Vector2d match;
     double best;
     if (FindMatch(map, hit, free, k, &match, &best)) {
-      e.score += std::exp(-best * inv_score_sigma);
-      e.log_likelihood -= std::min(best, d_max * d_max) * inv_ll_sigma;
+      if (kScore) e.score += std::exp(-best * inv_score_sigma);
+      if (kLikelihood) e.log_likelihood -= std::min(best, d_max * d_max) * inv_ll_sigma;
       ++e.matched;
-    } else {
+    } else if (kLikelihood) {
       e.log_likelihood += unmatched_ll;
     }
   }
   return e;
+}
+
+}  // namespace
+
+MatchEvaluation ScanMatcher::Evaluate(const grid::OccupancyGrid& map, const PreparedScan& scan,
+                                      const Pose2& pose) const {
+  return EvaluateBeams<true, true>(map, scan, pose, options_.kernel_cells, options_.score_sigma_m,
+                                   options_.likelihood_sigma_m, 1);
+}
+
+double ScanMatcher::LogLikelihood(const grid::OccupancyGrid& map, const PreparedScan& scan,
+                                  const Pose2& pose) const {
+  return EvaluateBeams<false, true>(map, scan, pose, options_.kernel_cells, options_.score_sigma_m,
+                                    options_.likelihood_sigma_m, 1)
+      .log_likelihood;
+}
+
+MatchEvaluation ScanMatcher::Score(const grid::OccupancyGrid& map, const PreparedScan& scan,
+                                   const Pose2& pose, double score_sigma_m, size_t stride,
+                                   double prune_below) const {
+  return EvaluateBeams<true, false>(map, scan, pose, options_.kernel_cells, score_sigma_m,
+                                    options_.likelihood_sigma_m, stride, prune_below);
 }
 
 Pose2 ScanMatcher::Refine(const grid::OccupancyGrid& map, const PreparedScan& scan,
@@ -214,7 +278,7 @@ void ScanMatcher::HillClimb(const grid::OccupancyGrid& map, const PreparedScan& 
   const int budget_end = max_evaluations;
   double lin = options_.linear_step_m, ang = options_.angular_step_rad;
   double sigma = std::max(options_.score_sigma_m, lin);
-  r.evaluation = Evaluate(map, scan, r.pose, sigma, coarse_stride);
+  r.evaluation = Score(map, scan, r.pose, sigma, coarse_stride);
   ++r.evaluations;
   int refinement = 0;
   while (refinement <= options_.refinements && r.evaluations < budget_end) {
@@ -230,9 +294,10 @@ void ScanMatcher::HillClimb(const grid::OccupancyGrid& map, const PreparedScan& 
         {r.pose.x, r.pose.y, r.pose.yaw - ang},
     };
     for (const Pose2& m : moves) {
-      const MatchEvaluation e = Evaluate(map, scan, m, sigma, coarse_stride);
+      const MatchEvaluation e =
+          Score(map, scan, m, sigma, coarse_stride, best.score - kPruneMargin);
       ++r.evaluations;
-      if (e.score > best.score) {
+      if (!e.pruned && e.score > best.score) {
         best = e;
         best_pose = m;
       }
@@ -247,7 +312,7 @@ void ScanMatcher::HillClimb(const grid::OccupancyGrid& map, const PreparedScan& 
       const double next_sigma = std::max(options_.score_sigma_m, lin);
       if (next_sigma != sigma) {
         sigma = next_sigma;
-        r.evaluation = Evaluate(map, scan, r.pose, sigma, coarse_stride);
+        r.evaluation = Score(map, scan, r.pose, sigma, coarse_stride);
         ++r.evaluations;
       }
     }
@@ -280,14 +345,15 @@ MatchResult ScanMatcher::Optimize(const grid::OccupancyGrid& map, const Prepared
     Pose2 best_pose = initial;
     for (int k = -n; k <= n; ++k) {
       const Pose2 q(initial.x, initial.y, initial.yaw + k * options_.yaw_search_step_rad);
-      const MatchEvaluation e = Evaluate(map, scan, q, options_.linear_step_m, coarse_stride);
+      const MatchEvaluation e =
+          Score(map, scan, q, options_.linear_step_m, coarse_stride, best_score - kPruneMargin);
       ++r.evaluations;
       // Ties go to the smallest correction (k visited from -n; prefer |k| small).
-      if (e.score > best_score + 1e-9 ||
-          (std::abs(e.score - best_score) <= 1e-9 &&
-           std::abs(k) <
-               std::abs(static_cast<int>(std::lround(NormalizeAngle(best_pose.yaw - initial.yaw) /
-                                                     options_.yaw_search_step_rad))))) {
+      if (!e.pruned && (e.score > best_score + 1e-9 ||
+                        (std::abs(e.score - best_score) <= 1e-9 &&
+                         std::abs(k) < std::abs(static_cast<int>(
+                                           std::lround(NormalizeAngle(best_pose.yaw - initial.yaw) /
+                                                       options_.yaw_search_step_rad)))))) {
         best_score = e.score;
         best_pose = q;
       }
@@ -328,14 +394,36 @@ MatchResult ScanMatcher::Optimize(const grid::OccupancyGrid& map, const Prepared
         static_cast<int>(std::ceil(options_.wide_search_rad / options_.wide_search_yaw_step_rad));
     double best_score = -1.0;
     Pose2 best_pose = initial;
+    // The grid's maximum is at least the score of any of its poses: the ones
+    // at the prediction and nearest the local result bound the pruning from
+    // the start (an exact bound: the pick is the same as without pruning).
+    auto grid_pose = [&](int ia, int ix, int iy) {
+      return Pose2(initial.x + ix * step_m, initial.y + iy * step_m,
+                   initial.yaw + ia * options_.wide_search_yaw_step_rad);
+    };
+    auto clamp_index = [](double v, int n) {
+      return std::max(-n, std::min(n, static_cast<int>(std::lround(v))));
+    };
+    const double seed_score =
+        std::max(Score(map, scan, grid_pose(0, 0, 0), step_m, stride).score,
+                 Score(map, scan,
+                       grid_pose(clamp_index(NormalizeAngle(r.pose.yaw - initial.yaw) /
+                                                 options_.wide_search_yaw_step_rad,
+                                             nyaw),
+                                 clamp_index((r.pose.x - initial.x) / step_m, nxy),
+                                 clamp_index((r.pose.y - initial.y) / step_m, nxy)),
+                       step_m, stride)
+                     .score);
+    r.evaluations += 2;
     for (int ia = -nyaw; ia <= nyaw; ++ia) {
       const double yaw = initial.yaw + ia * options_.wide_search_yaw_step_rad;
       for (int ix = -nxy; ix <= nxy; ++ix) {
         for (int iy = -nxy; iy <= nxy; ++iy) {
           const Pose2 q(initial.x + ix * step_m, initial.y + iy * step_m, yaw);
-          const MatchEvaluation e = Evaluate(map, scan, q, step_m, stride);
+          const MatchEvaluation e =
+              Score(map, scan, q, step_m, stride, std::max(best_score, seed_score) - kPruneMargin);
           ++r.evaluations;
-          if (e.score > best_score) {
+          if (!e.pruned && e.score > best_score) {
             best_score = e.score;
             best_pose = q;
           }

@@ -29,6 +29,7 @@
 #define SIGHTLINE_ESTIMATION_RBPF_SCAN_MATCHER_H_
 
 #include <Eigen/Core>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -86,6 +87,9 @@ struct MatchEvaluation {
   double score = 0.0;
   double log_likelihood = 0.0;
   int matched = 0;
+  // The evaluation stopped early because the score could no longer reach
+  // the caller's threshold (ScanMatcher::Score); score and matched are partial.
+  bool pruned = false;
 };
 
 // The maximum a posteriori pose of a scan given a Gaussian prior (the motion
@@ -114,6 +118,9 @@ class ScanMatcher {
   PreparedScan Prepare(const LaserScan& scan, double resolution_m) const;
   MatchEvaluation Evaluate(const grid::OccupancyGrid& map, const PreparedScan& scan,
                            const Pose2& pose_map_robot) const;
+  // Evaluate(...).log_likelihood without computing the score.
+  double LogLikelihood(const grid::OccupancyGrid& map, const PreparedScan& scan,
+                       const Pose2& pose_map_robot) const;
   // Heading sweep + annealed hill climbing; with 'icp_refine' also the
   // point-to-point ICP polish.
   // 'prior_information' (optional): information matrix of the prediction
@@ -137,8 +144,14 @@ class ScanMatcher {
                         const Eigen::Matrix3d& prior_information, double information_scale) const;
 
  private:
-  MatchEvaluation Evaluate(const grid::OccupancyGrid& map, const PreparedScan& scan,
-                           const Pose2& pose_map_robot, double score_sigma_m, size_t stride) const;
+  // Score and matched beams only (log_likelihood stays 0), with the score
+  // kernel 'score_sigma_m', on every 'stride'-th beam: the searches' objective.
+  // Stops (pruned) as soon as the score is sure to end below 'prune_below':
+  // each remaining beam adds at most 1. The searches pass their best score
+  // so far, so pruning never changes which pose they pick.
+  MatchEvaluation Score(const grid::OccupancyGrid& map, const PreparedScan& scan,
+                        const Pose2& pose_map_robot, double score_sigma_m, size_t stride,
+                        double prune_below = -std::numeric_limits<double>::infinity()) const;
   // Annealed hill climbing from result->pose while result->evaluations <
   // max_evaluations.
   void HillClimb(const grid::OccupancyGrid& map, const PreparedScan& scan, size_t coarse_stride,

@@ -70,7 +70,9 @@ TEST(Explorer, AnUnreachableGoalIsNotOfferedAgain) {
   e.ReportUnreachable(goal);
   const Decision second = e.Decide();
   for (const CandidateAction& a : second.candidates) {
-    if (a.kind == ActionKind::kExploration) EXPECT_GT((a.goal - goal).norm(), 0.9);
+    if (a.kind == ActionKind::kExploration) {
+      EXPECT_GT((a.goal - goal).norm(), 0.9);
+    }
   }
 }
 
