@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <iostream>
 #include <map>
@@ -56,6 +57,34 @@ std::vector<Waypoint> WestCorridorPath() {
   return path;
 }
 
+// An accurate trajectory as the motion input, the way `sightline calibrate
+// --trajectory` runs on the laser SLAM's trajectory.tum: the true trajectory
+// perturbed by a random walk of Table 5.6 noise per increment with 'alphas'
+// (sampled as the simulator does, no variance floors). Replaces the log's
+// odometry with it.
+void UseAccurateTrajectory(const std::array<double, 4>& alphas, uint64_t seed, RunLog* log) {
+  Rng rng(seed);
+  std::vector<std::pair<double, Pose2>> trajectory;
+  for (const TruePose& t : log->true_poses) {
+    if (trajectory.empty()) {
+      trajectory.emplace_back(t.time_s, t.pose_map_robot);
+      continue;
+    }
+    const rbpf::OdometryIncrement u = rbpf::Decompose((&t - 1)->pose_map_robot, t.pose_map_robot);
+    const double r1 = u.rot1 * u.rot1, t2 = u.trans * u.trans, r2 = u.rot2 * u.rot2;
+    rbpf::OdometryIncrement noisy = u;
+    noisy.rot1 += rng.Gaussian(0.0, std::sqrt(alphas[0] * r1 + alphas[1] * t2));
+    noisy.trans += rng.Gaussian(0.0, std::sqrt(alphas[2] * t2 + alphas[3] * (r1 + r2)));
+    noisy.rot2 += rng.Gaussian(0.0, std::sqrt(alphas[0] * r2 + alphas[1] * t2));
+    trajectory.emplace_back(t.time_s, rbpf::ApplyIncrement(trajectory.back().second, noisy));
+  }
+  ASSERT_EQ(ReplaceOdometryWithTrajectory(trajectory, log), 0);
+}
+
+// The trajectory noise of `sightline calibrate --trajectory` (its default
+// --trajectory-alphas) and of the exploration loop's camera EKF.
+constexpr std::array<double, 4> kTrajectoryAlphas = {1e-5, 1e-7, 1e-4, 1e-6};
+
 struct RunResult {
   double robot_nees = 0.0;
   double camera_nees = 0.0;
@@ -63,9 +92,18 @@ struct RunResult {
   int gated = 0;
 };
 
-RunResult RunOnce(const World& world, const std::vector<Waypoint>& path, uint64_t seed) {
-  const RunLog log = Simulate(world, path, seed);
-  CameraNetworkEkf ekf = MakeEkf(world, log, world.odometry_noise);
+// One seeded run; with 'accurate_trajectory' the motion input is the
+// perturbed true trajectory (UseAccurateTrajectory), else the simulated wheel
+// odometry with the world's noise.
+RunResult RunOnce(const World& world, const std::vector<Waypoint>& path, uint64_t seed,
+                  bool accurate_trajectory) {
+  RunLog log = Simulate(world, path, seed);
+  OdometryNoise motion_noise = world.odometry_noise;
+  if (accurate_trajectory) {
+    UseAccurateTrajectory(kTrajectoryAlphas, 1000 + seed, &log);
+    motion_noise.alphas = kTrajectoryAlphas;
+  }
+  CameraNetworkEkf ekf = MakeEkf(world, log, motion_noise);
   RunResult r;
   FilterRunLog(log, &ekf);
   r.robot_nees = ekf.RobotNees(log.true_poses.back().pose_map_robot);
@@ -82,26 +120,28 @@ struct MonteCarlo {
   int gated = 0;
 };
 
+MonteCarlo RunMonteCarlo(const std::vector<Waypoint>& path, bool accurate_trajectory) {
+  const World world = io::ReadWorldFile(DataPath("worlds/hospital/world.yaml"));
+  MonteCarlo mc;
+  double robot_sum = 0.0, camera_sum = 0.0;
+  for (int seed = 1; seed <= MonteCarlo::kRuns; ++seed) {
+    const RunResult r = RunOnce(world, path, static_cast<uint64_t>(seed), accurate_trajectory);
+    robot_sum += r.robot_nees;
+    camera_sum += r.camera_nees;
+    mc.camera_dof += r.camera_dof;
+    mc.gated += r.gated;
+  }
+  mc.robot_mean = robot_sum / MonteCarlo::kRuns;
+  mc.camera_per_dof = mc.camera_dof > 0 ? camera_sum / mc.camera_dof : 0.0;
+  std::cout << (accurate_trajectory ? "accurate trajectory" : "wheel odometry")
+            << ": robot NEES mean " << mc.robot_mean << " (3 dof); camera NEES per dof "
+            << mc.camera_per_dof << " (" << mc.camera_dof << " dof over " << MonteCarlo::kRuns
+            << " runs); gated " << mc.gated << "\n";
+  return mc;
+}
+
 const MonteCarlo& WestCorridorMonteCarlo() {
-  static const MonteCarlo result = [] {
-    const World world = io::ReadWorldFile(DataPath("worlds/hospital/world.yaml"));
-    const std::vector<Waypoint> path = WestCorridorPath();
-    MonteCarlo mc;
-    double robot_sum = 0.0, camera_sum = 0.0;
-    for (int seed = 1; seed <= MonteCarlo::kRuns; ++seed) {
-      const RunResult r = RunOnce(world, path, static_cast<uint64_t>(seed));
-      robot_sum += r.robot_nees;
-      camera_sum += r.camera_nees;
-      mc.camera_dof += r.camera_dof;
-      mc.gated += r.gated;
-    }
-    mc.robot_mean = robot_sum / MonteCarlo::kRuns;
-    mc.camera_per_dof = mc.camera_dof > 0 ? camera_sum / mc.camera_dof : 0.0;
-    std::cout << "robot NEES mean " << mc.robot_mean << " (3 dof); camera NEES per dof "
-              << mc.camera_per_dof << " (" << mc.camera_dof << " dof over " << MonteCarlo::kRuns
-              << " runs); gated " << mc.gated << "\n";
-    return mc;
-  }();
+  static const MonteCarlo result = RunMonteCarlo(WestCorridorPath(), false);
   return result;
 }
 
@@ -172,6 +212,28 @@ TEST(CameraNetworkConsistencyTest, DISABLED_AverageCameraNeesInsideTheChiSquareB
   EXPECT_LT(mc.camera_per_dof, camera.upper);
 }
 
+// Item 6 as the product runs the EKF: with an accurate trajectory as the
+// motion input (`sightline calibrate --trajectory`, the exploration loop's
+// RBPF-corrected motion), 30 seeds of the whole demo drive (every camera
+// seen): the robot's NEES at the end and the joint NEES of all mapped
+// cameras, averaged, inside the two-sided 95 % chi-square intervals. (With
+// the world's wheel odometry, heading sigma ~0.1 rad when the cameras are
+// met, the camera part is not consistent: see the disabled test above. That
+// is the known limit of EKF mapping under large heading uncertainty, Bailey,
+// Nieto, Guivant, Stevens & Nebot 2006, "Consistency of the EKF-SLAM
+// algorithm"; the Ceres smoother relinearizes and is the tool there.)
+TEST(CameraNetworkConsistencyTest, WithAnAccurateTrajectoryAverageNeesInsideTheChiSquareBounds) {
+  const MonteCarlo mc =
+      RunMonteCarlo(io::ReadPathFile(DataPath("worlds/hospital/demo_path.txt")), true);
+  ASSERT_GE(mc.camera_dof, 6 * 9 * MonteCarlo::kRuns) << "most cameras must be mapped in every run";
+  const NeesBounds robot = AverageNeesBounds(3.0 * MonteCarlo::kRuns, MonteCarlo::kRuns, 0.95);
+  EXPECT_GT(mc.robot_mean, robot.lower);
+  EXPECT_LT(mc.robot_mean, robot.upper);
+  const NeesBounds camera = AverageNeesBounds(mc.camera_dof, mc.camera_dof, 0.95);
+  EXPECT_GT(mc.camera_per_dof, camera.lower);
+  EXPECT_LT(mc.camera_per_dof, camera.upper);
+}
+
 // The whole demo drive with an accurate trajectory as the motion input, as
 // `sightline calibrate --trajectory` runs it: every camera seen, centimetre
 // positions, sub-degree orientations, errors inside the reported 3 sigma.
@@ -186,25 +248,8 @@ TEST(CameraNetworkConsistencyTest, FullHospitalRunWithAnAccurateTrajectoryCalibr
   const World world = io::ReadWorldFile(DataPath("worlds/hospital/world.yaml"));
   RunLog log = Simulate(world, io::ReadPathFile(DataPath("worlds/hospital/demo_path.txt")), 1);
   OdometryNoise trajectory_noise;
-  trajectory_noise.alphas = {1e-5, 1e-7, 1e-4, 1e-6};
-  // Table 5.6 sampling as the simulator does it (no variance floors).
-  const auto& a = trajectory_noise.alphas;
-  Rng rng(7);
-  std::vector<std::pair<double, Pose2>> trajectory;
-  for (const TruePose& t : log.true_poses) {
-    if (trajectory.empty()) {
-      trajectory.emplace_back(t.time_s, t.pose_map_robot);
-      continue;
-    }
-    const rbpf::OdometryIncrement u = rbpf::Decompose((&t - 1)->pose_map_robot, t.pose_map_robot);
-    const double r1 = u.rot1 * u.rot1, t2 = u.trans * u.trans, r2 = u.rot2 * u.rot2;
-    rbpf::OdometryIncrement noisy = u;
-    noisy.rot1 += rng.Gaussian(0.0, std::sqrt(a[0] * r1 + a[1] * t2));
-    noisy.trans += rng.Gaussian(0.0, std::sqrt(a[2] * t2 + a[3] * (r1 + r2)));
-    noisy.rot2 += rng.Gaussian(0.0, std::sqrt(a[0] * r2 + a[1] * t2));
-    trajectory.emplace_back(t.time_s, rbpf::ApplyIncrement(trajectory.back().second, noisy));
-  }
-  EXPECT_EQ(ReplaceOdometryWithTrajectory(trajectory, &log), 0);
+  trajectory_noise.alphas = kTrajectoryAlphas;
+  UseAccurateTrajectory(kTrajectoryAlphas, 7, &log);
   CameraNetworkEkf ekf = MakeEkf(world, log, trajectory_noise);
   FilterRunLog(log, &ekf);
   ASSERT_EQ(world.cameras.size(), 10u);
