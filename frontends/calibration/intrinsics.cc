@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "estimation/geometry/error.h"
+#include "estimation/geometry/pose3.h"
 
 namespace sightline::calibration {
 
@@ -294,6 +295,95 @@ IntrinsicsResult CalibrateIntrinsicsFromFiles(const std::vector<std::string>& pa
     images.push_back({p, exists ? cv::imread(p, cv::IMREAD_GRAYSCALE) : cv::Mat()});
   }
   return CalibrateIntrinsics(images, board, options);
+}
+
+IntrinsicsResult CalibrateIntrinsicsFromPosedViews(const std::vector<PosedTargetView>& views,
+                                                   const TargetModel& target, int width, int height,
+                                                   const CameraIntrinsics& initial, bool fix_k3,
+                                                   int min_points) {
+  std::vector<cv::Point3f> object;
+  std::vector<cv::Point2f> image;
+  IntrinsicsResult result;
+  // Coordinates relative to the first robot pose keep the float object
+  // points precise.
+  const Pose2 origin = views.empty() ? Pose2() : views.front().pose_robot;
+  for (const PosedTargetView& v : views) {
+    ViewReport report;
+    const Pose3 pose = Pose3FromPose2(Between(origin, v.pose_robot));
+    for (const auto& [id, corners] : v.tags) {
+      const TargetTag* tag = target.FindTag(id);
+      if (tag == nullptr) continue;
+      const std::array<Eigen::Vector3d, 4> robot = target.TagCornersInRobot(*tag);
+      for (int c = 0; c < 4; ++c) {
+        const Eigen::Vector3d p = pose * robot[static_cast<size_t>(c)];
+        object.emplace_back(static_cast<float>(p.x()), static_cast<float>(p.y()),
+                            static_cast<float>(p.z()));
+        image.emplace_back(static_cast<float>(corners[static_cast<size_t>(c)].x()),
+                           static_cast<float>(corners[static_cast<size_t>(c)].y()));
+        ++report.points;
+      }
+    }
+    report.used = report.points > 0;
+    if (!report.used) report.reason = "no tag of the target";
+    (report.used ? result.views_used : result.views_rejected) += 1;
+    result.views.push_back(report);
+  }
+  if (static_cast<int>(object.size()) < min_points) {
+    throw InputError("calibration from posed views needs at least " + std::to_string(min_points) +
+                     " corners, got " + std::to_string(object.size()));
+  }
+  // Several starts: 'initial' and focal lengths from 0.5 to 2 image widths
+  // (fields of view of 90 to 28 degrees) with the principal point at the
+  // centre; the fit with the lowest RMS wins. One start from a poor guess
+  // can end in a local minimum (measured: focal lengths off by 5x).
+  std::vector<CameraIntrinsics> starts{initial};
+  for (const double f : {0.5, 0.8, 1.2, 2.0}) {
+    CameraIntrinsics k = initial;
+    k.fx = k.fy = f * width;
+    k.cx = 0.5 * width - 0.5;
+    k.cy = 0.5 * height - 0.5;
+    k.distortion = {};
+    starts.push_back(k);
+  }
+  result.points = static_cast<int>(object.size());
+  bool found = false;
+  std::string failure;
+  for (const CameraIntrinsics& start : starts) {
+    if (!(start.fx > 0) || !(start.fy > 0)) continue;
+    cv::Mat k = (cv::Mat_<double>(3, 3) << start.fx, 0, start.cx, 0, start.fy, start.cy, 0, 0, 1);
+    cv::Mat dist = cv::Mat::zeros(5, 1, CV_64F);
+    int flags = cv::CALIB_USE_INTRINSIC_GUESS;
+    if (fix_k3) flags |= cv::CALIB_FIX_K3;
+    std::vector<cv::Mat> rvecs, tvecs;
+    double rms = 0.0;
+    try {
+      rms = cv::calibrateCamera(std::vector<std::vector<cv::Point3f>>{object},
+                                std::vector<std::vector<cv::Point2f>>{image},
+                                cv::Size(width, height), k, dist, rvecs, tvecs, flags);
+    } catch (const cv::Exception& e) {
+      failure = e.what();
+      continue;
+    }
+    CameraIntrinsics cam;
+    cam.width = width;
+    cam.height = height;
+    cam.fx = k.at<double>(0, 0);
+    cam.fy = k.at<double>(1, 1);
+    cam.cx = k.at<double>(0, 2);
+    cam.cy = k.at<double>(1, 2);
+    for (int i = 0; i < 5; ++i) cam.distortion[static_cast<size_t>(i)] = dist.at<double>(i);
+    if (!cam.IsValid() || !std::isfinite(rms)) continue;
+    if (!found || rms < result.rms_px) {
+      result.camera = cam;
+      result.rms_px = rms;
+      found = true;
+    }
+  }
+  if (!found) {
+    throw InputError("calibration from " + std::to_string(views.size()) + " posed views failed" +
+                     (failure.empty() ? "" : ": " + failure));
+  }
+  return result;
 }
 
 }  // namespace sightline::calibration

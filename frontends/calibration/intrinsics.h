@@ -16,11 +16,14 @@
 #ifndef SIGHTLINE_FRONTENDS_CALIBRATION_INTRINSICS_H_
 #define SIGHTLINE_FRONTENDS_CALIBRATION_INTRINSICS_H_
 
+#include <array>
 #include <opencv2/core/mat.hpp>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "estimation/geometry/camera_model.h"
+#include "estimation/geometry/pose2.h"
 #include "frontends/apriltag/detector.h"
 #include "frontends/sensors/robot_model.h"
 
@@ -94,6 +97,30 @@ IntrinsicsResult CalibrateIntrinsics(const std::vector<CalibrationImage>& images
 IntrinsicsResult CalibrateIntrinsicsFromFiles(const std::vector<std::string>& paths,
                                               const BoardSpec& board,
                                               const IntrinsicsOptions& options);
+
+// A fixed camera's view of the robot target at a known robot pose.
+struct PosedTargetView {
+  Pose2 pose_robot;  // in any one frame for all views of the camera
+  std::vector<std::pair<int, std::array<Eigen::Vector2d, 4>>> tags;  // id, corners (AprilTag order)
+};
+
+// Intrinsics of a fixed camera from views of the robot target at known robot
+// poses: every tag corner of every view, placed by its robot pose, becomes a
+// point of one non-planar calibration object as large as the stretch of
+// path the camera saw, and cv::calibrateCamera fits the camera to it (from
+// 'initial', CALIB_USE_INTRINSIC_GUESS). The views of a small target
+// metres away, taken one by one, leave the focal length and the distance
+// nearly interchangeable (tens of percent in the hospital world); the
+// robot's motion between views removes that ambiguity, as a calibration
+// rig does (Tsai 1987; Zhang 2000, Sec. 5, non-planar objects). The poses
+// need only be consistent over that stretch: odometry will do, and any
+// rigid offset is absorbed by the camera's pose (the extrinsic estimate of
+// this solve is not used). 'width' x 'height': the image size. Throws
+// InputError with fewer than 'min_points' points or when OpenCV fails.
+IntrinsicsResult CalibrateIntrinsicsFromPosedViews(const std::vector<PosedTargetView>& views,
+                                                   const TargetModel& target, int width, int height,
+                                                   const CameraIntrinsics& initial,
+                                                   bool fix_k3 = true, int min_points = 24);
 
 }  // namespace sightline::calibration
 

@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -170,14 +171,66 @@ TEST_F(CalibrateCliTest, IntrinsicsComeFromTheWorldWhenTheLogHasNone) {
   EXPECT_EQ(calibrated["cameras"][0]["intrinsics_source"], "world");
 }
 
-TEST_F(CalibrateCliTest, CommandLineErrorsAndThePlannedImageHook) {
+// An uncalibrated network that recorded images: the same drive simulated
+// with --images (every 2nd frame rendered) and --no-intrinsics. calibrate
+// detects the target in the frames, calibrates each seen camera's
+// intrinsics from them (the robot's motion makes the target a calibration
+// object as large as the path) and then its pose. A missing and an
+// unreadable frame are counted warnings naming the log line; the rest is used.
+TEST_F(CalibrateCliTest, ImagesGiveTheIntrinsicsAndTheDetections) {
+  const std::string log = Dir() + "/images.log";
+  const Result s =
+      Sightline({"simulate", "--world", World(), "--path", Dir() + "/path.txt", "--seed", "3",
+                 "--no-laser", "--images", "--image-every", "2", "--tag-bitmaps",
+                 testing::DataPath("apriltag/tags"), "--no-intrinsics", "--out", log});
+  ASSERT_EQ(s.code, 0) << s.err;
+  const auto simulated = nlohmann::json::parse(s.out);
+  ASSERT_GT(simulated["images"].get<int>(), 20);
+  std::vector<std::string> lines = ReadLines(log);
+  for (const std::string& l : lines) {
+    ASSERT_EQ(l.rfind("SL_DETECTION", 0), std::string::npos) << "images replace detections";
+  }
+  std::ofstream(Dir() + "/images.images/garbage.png") << "not a png";
+  lines.push_back("SL_IMAGE cam01 images.images/missing.png 60.0 sightline 60.0");
+  lines.push_back("SL_IMAGE cam01 images.images/garbage.png 60.1 sightline 60.1");
+  WriteLines(log, lines);
+  const std::string out = Dir() + "/calib_images";
+  const Result r = Sightline(
+      {"calibrate", "--log", log, "--out", out, "--trajectory", Dir() + "/images.truth.tum"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto report = ReadJson(out + "/report.json");
+  EXPECT_EQ(report["images"]["unreadable"], 2);
+  EXPECT_EQ(report["warnings"]["by_kind"]["unreadable_image"], 2);
+  bool names_line = false;
+  for (const auto& w : report["warnings"]["list"]) {
+    names_line = names_line || w["where"] == log + ":" + std::to_string(lines.size());
+  }
+  EXPECT_TRUE(names_line) << report["warnings"].dump(1);
+  std::map<std::string, CameraIntrinsics> truth;
+  for (const io::CameraRecord& c : io::ReadCamerasYaml(Dir() + "/images.cameras_true.yaml")) {
+    truth[c.camera.id] = c.camera.intrinsics;
+  }
+  int from_images = 0;
+  for (const auto& c : report["cameras"]) {
+    if (c["status"] != "calibrated") continue;
+    SCOPED_TRACE(c["id"].get<std::string>());
+    EXPECT_EQ(c["intrinsics_source"], "images");
+    const auto& k = c["intrinsics_from_images"];
+    const CameraIntrinsics& t = truth.at(c["id"].get<std::string>());
+    EXPECT_NEAR(k["camera_matrix"][0].get<double>(), t.fx, 0.03 * t.fx);
+    EXPECT_NEAR(k["camera_matrix"][1].get<double>(), t.fy, 0.03 * t.fy);
+    EXPECT_LT(k["rms_px"].get<double>(), 1.0);
+    // Metres in the map from the true trajectory and the estimated intrinsics.
+    EXPECT_LT(c["truth"]["position_error_m"].get<double>(), 0.15);
+    ++from_images;
+  }
+  EXPECT_GE(from_images, 2);
+}
+
+TEST_F(CalibrateCliTest, CommandLineErrors) {
   EXPECT_EQ(Sightline({"calibrate", "--out", Dir() + "/x"}).code, kExitUsage);
   EXPECT_EQ(Sightline({"calibrate", "--log", Dir() + "/missing.log", "--out", Dir() + "/x"}).code,
             kExitUsage);
-  const Result hook =
-      Sightline({"calibrate", "--log", Log(), "--out", Dir() + "/x", "--intrinsics-from-images"});
-  EXPECT_EQ(hook.code, kExitNotBuilt);
-  EXPECT_NE(hook.err.find("not built yet"), std::string::npos) << hook.err;
   // A log that is not a run log at all is an input error naming the file.
   const std::string empty = testing::WriteScratchFile("empty.log", "# nothing\n");
   const Result bad = Sightline({"calibrate", "--log", empty, "--out", Dir() + "/x"});

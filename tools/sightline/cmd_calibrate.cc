@@ -24,11 +24,15 @@
 // per rad turned and 0.018 deg per metre driven, the size of random walk the
 // accuracy test of tests/estimation/camnet/consistency_test.cc simulates).
 //
-// Intrinsics come from the log's SL_CAMERA lines, else from --world. Their
-// estimation from images (SL_IMAGE / SL_DETECTION image paths) needs the
-// intrinsic calibration of frontends/calibration and is not wired in yet:
-// --intrinsics-from-images answers "not built yet" (exit 3), and cameras
-// without intrinsics are reported as 'no_intrinsics'.
+// Images: every SL_IMAGE frame goes through the AprilTag detector
+// (frontends/calibration/run_log_images.h) and its target-tag detections take
+// its place in the log; unreadable frames and frames without target tags are
+// counted warnings. Intrinsics come from the log's SL_CAMERA lines, else from
+// --world, else from the camera's images (the robot target as the
+// calibration board, frontends/calibration/intrinsics.h; at most
+// --max-calibration-views frames, evenly spread over the run); with
+// --intrinsics-from-images the images are used for every camera that has
+// them. Cameras without intrinsics are reported as 'no_intrinsics'.
 #include "tools/sightline/cmd_calibrate.h"
 
 #include <algorithm>
@@ -44,6 +48,8 @@
 #include "estimation/camnet/camera_network_ekf.h"
 #include "estimation/camnet/chi_square.h"
 #include "estimation/camnet/run_log_filter.h"
+#include "frontends/calibration/intrinsics.h"
+#include "frontends/calibration/run_log_images.h"
 #include "frontends/io/cameras_yaml.h"
 #include "frontends/io/carmen.h"
 #include "frontends/io/text_io.h"
@@ -128,6 +134,39 @@ std::vector<int> DetectionLines(const RunLog& log, const io::CarmenReadReport& r
 
 namespace {
 
+// The robot pose at 't' from the log's odometry (after --trajectory: the
+// trajectory's), linear between the two nearest ODOM messages.
+Pose2 OdometryPoseAt(const RunLog& log, double t) {
+  const auto& odom = log.odometry;
+  const auto after =
+      std::lower_bound(odom.begin(), odom.end(), t,
+                       [](const OdometryReading& o, double time) { return o.time_s < time; });
+  if (after == odom.begin()) return odom.front().pose_odom_robot;
+  if (after == odom.end()) return odom.back().pose_odom_robot;
+  const OdometryReading& a = *(after - 1);
+  const OdometryReading& b = *after;
+  const double f = b.time_s > a.time_s ? (t - a.time_s) / (b.time_s - a.time_s) : 0.0;
+  const Pose2 d = Between(a.pose_odom_robot, b.pose_odom_robot);
+  return a.pose_odom_robot * Pose2(f * d.x, f * d.y, f * d.yaw);
+}
+
+// The detections of 'camera' that came from images, one view per frame,
+// placed at the odometry pose of their time.
+std::vector<calibration::PosedTargetView> PosedViews(const RunLog& log, const std::string& camera) {
+  std::vector<calibration::PosedTargetView> views;
+  if (log.odometry.empty()) return views;
+  double last_time = -1.0;
+  for (const TargetDetection& d : log.detections) {
+    if (d.camera_id != camera || d.image_path.empty()) continue;
+    if (views.empty() || d.time_s != last_time) {
+      views.push_back({OdometryPoseAt(log, d.time_s), {}});
+      last_time = d.time_s;
+    }
+    views.back().tags.emplace_back(d.tag_id, d.corners_px);
+  }
+  return views;
+}
+
 double Median(std::vector<double> v) {
   if (v.empty()) return 0.0;
   std::sort(v.begin(), v.end());
@@ -153,13 +192,7 @@ CalibrationOutput Calibrate(const CalibrateArgs& args) {
   std::optional<World> world;
   if (!args.world.empty()) world = io::ReadWorldFile(args.world);
 
-  // Where each message is in the file, for the warnings.
-  const std::vector<int> detection_line = DetectionLines(log, read_report);
-  const auto where = [&](size_t detection) {
-    return args.log + ":" + std::to_string(detection_line[detection]);
-  };
-
-  // The target, the cameras and their intrinsics.
+  // The target, needed to detect it in images.
   TargetModel target;
   if (log.target.has_value()) {
     target = *log.target;
@@ -169,31 +202,40 @@ CalibrationOutput Calibrate(const CalibrateArgs& args) {
     throw InputError(args.log, 0,
                      "no SL_TARGET declares the robot target (give the world with --world)");
   }
-  std::vector<camnet::NetworkCamera> network;
-  std::map<std::string, std::string> intrinsics_source;
-  for (const DeclaredCamera& c : log.cameras) {
-    const CameraSpec* spec = world.has_value() ? world->FindCamera(c.id) : nullptr;
-    camnet::NetworkCamera camera;
-    camera.id = c.id;
-    if (spec != nullptr) camera.max_detection_range_m = spec->max_detection_range_m;
-    if (c.intrinsics.has_value()) {
-      camera.intrinsics = *c.intrinsics;
-      camera.intrinsics.width = c.width;
-      camera.intrinsics.height = c.height;
-      intrinsics_source[c.id] = "log";
-    } else if (spec != nullptr) {
-      camera.intrinsics = spec->intrinsics;
-      intrinsics_source[c.id] = "world";
-    } else {
-      intrinsics_source[c.id] = "none";
-      warnings.Add("no_intrinsics", args.log,
-                   "camera '" + c.id +
-                       "' has no intrinsics (SL_CAMERA without them and no --world camera); its "
-                       "detections are skipped (intrinsics from images: not built yet)");
-      continue;
+  const auto message_line = [&](size_t message) {
+    return message < read_report.message_lines.size() ? read_report.message_lines[message] : 0;
+  };
+
+  // Images: detections in place of the frames, views for the intrinsics.
+  calibration::ImageDetectionReport images;
+  const size_t logged_images = log.images.size();
+  if (!log.images.empty()) {
+    apriltag::DetectorOptions detector;
+    detector.family = target.family;
+    RunLog detected = calibration::DetectTargetInImages(log, args.log, target, detector, &images);
+    std::vector<size_t> image_message(log.images.size(), 0);
+    for (size_t m = 0; m < log.order.size(); ++m) {
+      if (log.order[m].type == RunLog::MessageType::kImage) image_message[log.order[m].index] = m;
     }
-    network.push_back(camera);
+    for (const calibration::ImageProblem& p : images.problems) {
+      if (p.kind == "no_target_tags") continue;  // counted, normal when the robot is half out
+      warnings.Add(p.kind, args.log + ":" + std::to_string(message_line(image_message[p.image])),
+                   p.message);
+    }
+    io::CarmenReadReport remapped = read_report;
+    remapped.message_lines.clear();
+    for (const size_t source : images.source_message) {
+      remapped.message_lines.push_back(message_line(source));
+    }
+    read_report.message_lines = remapped.message_lines;
+    log = std::move(detected);
   }
+
+  // Where each message is in the file, for the warnings.
+  const std::vector<int> detection_line = DetectionLines(log, read_report);
+  const auto where = [&](size_t detection) {
+    return args.log + ":" + std::to_string(detection_line[detection]);
+  };
 
   // Noise models: the command line, the simulator's PARAMs, the world, defaults.
   camnet::CameraNetworkEkfOptions options;
@@ -250,6 +292,95 @@ CalibrationOutput Calibrate(const CalibrateArgs& args) {
     odometry_source = "--trajectory-alphas";
     motion_source = "trajectory " + args.trajectory;
   }
+  // The cameras and their intrinsics.
+  std::vector<camnet::NetworkCamera> network;
+  std::map<std::string, std::string> intrinsics_source;
+  std::map<std::string, nlohmann::json> intrinsics_json;
+  // Intrinsics from a camera's images; false (with a warning) when there are
+  // none or the calibration fails.
+  const auto from_images = [&](const DeclaredCamera& c, CameraIntrinsics* k) {
+    const auto views = images.views.find(c.id);
+    if (views == images.views.end()) return false;
+    std::vector<std::string> paths;
+    const size_t n = views->second.size(), used = std::min<size_t>(n, args.max_calibration_views);
+    for (size_t i = 0; i < used; ++i) paths.push_back(views->second[i * n / used]);
+    calibration::IntrinsicsOptions board_options;
+    board_options.detector.family = target.family;
+    // A target a few hundred pixels across pins k3 down poorly.
+    board_options.fix_k3 = true;
+    try {
+      // A first guess from the views one by one, then the posed views.
+      CameraIntrinsics initial;
+      try {
+        initial = calibration::CalibrateIntrinsicsFromFiles(
+                      paths, calibration::TagTargetBoard(target), board_options)
+                      .camera;
+      } catch (const InputError&) {
+        initial.width = c.width;
+        initial.height = c.height;
+        initial.fx = initial.fy = std::max(c.width, 1);
+        initial.cx = 0.5 * c.width;
+        initial.cy = 0.5 * c.height;
+      }
+      const std::vector<calibration::PosedTargetView> posed = PosedViews(log, c.id);
+      const calibration::IntrinsicsResult result = calibration::CalibrateIntrinsicsFromPosedViews(
+          posed, target, initial.width > 0 ? initial.width : c.width,
+          initial.height > 0 ? initial.height : c.height, initial);
+      *k = result.camera;
+      nlohmann::json j{{"rms_px", result.rms_px},
+                       {"method", "posed views (robot motion)"},
+                       {"views_used", result.views_used},
+                       {"views_rejected", result.views_rejected},
+                       {"points", result.points},
+                       {"images_with_target", n},
+                       {"camera_matrix", {k->fx, k->fy, k->cx, k->cy}},
+                       {"distortion", k->distortion}};
+      const CameraSpec* spec = world.has_value() ? world->FindCamera(c.id) : nullptr;
+      if (spec != nullptr) {
+        const CameraIntrinsics& t = spec->intrinsics;
+        j["vs_world"] = {{"fx_rel_error", k->fx / t.fx - 1.0},
+                         {"fy_rel_error", k->fy / t.fy - 1.0},
+                         {"cx_error_px", k->cx - t.cx},
+                         {"cy_error_px", k->cy - t.cy}};
+      }
+      intrinsics_json[c.id] = j;
+      return true;
+    } catch (const InputError& e) {
+      warnings.Add("intrinsics_failed", args.log,
+                   "camera '" + c.id + "': intrinsic calibration from " +
+                       std::to_string(paths.size()) + " images failed: " + e.what());
+      return false;
+    }
+  };
+  for (const DeclaredCamera& c : log.cameras) {
+    const CameraSpec* spec = world.has_value() ? world->FindCamera(c.id) : nullptr;
+    camnet::NetworkCamera camera;
+    camera.id = c.id;
+    if (spec != nullptr) camera.max_detection_range_m = spec->max_detection_range_m;
+    if (args.intrinsics_from_images && images.views.count(c.id) > 0 &&
+        from_images(c, &camera.intrinsics)) {
+      intrinsics_source[c.id] = "images";
+    } else if (c.intrinsics.has_value()) {
+      camera.intrinsics = *c.intrinsics;
+      camera.intrinsics.width = c.width;
+      camera.intrinsics.height = c.height;
+      intrinsics_source[c.id] = "log";
+    } else if (spec != nullptr) {
+      camera.intrinsics = spec->intrinsics;
+      intrinsics_source[c.id] = "world";
+    } else if (!args.intrinsics_from_images && from_images(c, &camera.intrinsics)) {
+      intrinsics_source[c.id] = "images";
+    } else {
+      intrinsics_source[c.id] = "none";
+      warnings.Add("no_intrinsics", args.log,
+                   "camera '" + c.id +
+                       "' has no intrinsics (SL_CAMERA without them, no --world camera, no "
+                       "usable images); its detections are skipped");
+      continue;
+    }
+    network.push_back(camera);
+  }
+
   if (const auto v = NumericParam(log, "sim_max_view_angle_deg"); v && *v > 0.0 && *v <= 180.0) {
     options.max_view_angle_rad = *v / kRadToDeg;
   } else if (world.has_value()) {
@@ -297,12 +428,6 @@ CalibrationOutput Calibrate(const CalibrateArgs& args) {
         break;
     }
   }
-  if (!log.images.empty()) {
-    warnings.Add("images_not_processed", args.log,
-                 std::to_string(log.images.size()) +
-                     " SL_IMAGE frames are not processed (the tag detector is not part of "
-                     "calibrate yet)");
-  }
 
   // Outputs.
   io::EnsureDirectory(args.out);
@@ -315,12 +440,15 @@ CalibrationOutput Calibrate(const CalibrateArgs& args) {
   int calibrated = 0, within_three_sigma = 0, with_truth = 0;
   for (const DeclaredCamera& declared : log.cameras) {
     const std::string& id = declared.id;
-    nlohmann::json j{{"id", id},
-                     {"intrinsics_source", intrinsics_source[id]},
-                     {"detections_skipped", skipped[id]},
-                     {"detections_deferred", deferred[id]}};
+    nlohmann::json j{
+        {"id", id},
+        {"intrinsics_source", intrinsics_source[id]},
+        {"images_with_target", images.views.count(id) > 0 ? images.views.at(id).size() : 0},
+        {"detections_skipped", skipped[id]},
+        {"detections_deferred", deferred[id]}};
     const auto net = std::find_if(network.begin(), network.end(),
                                   [&](const camnet::NetworkCamera& c) { return c.id == id; });
+    if (intrinsics_json.count(id) > 0) j["intrinsics_from_images"] = intrinsics_json[id];
     if (net == network.end()) {
       j["status"] = "no_intrinsics";
       j["detections_used"] = 0;
@@ -382,7 +510,7 @@ CalibrationOutput Calibrate(const CalibrateArgs& args) {
   report["runtime_s"] = runtime_s;
   report["messages"] = {{"odometry", log.odometry.size()},
                         {"detections", log.detections.size()},
-                        {"images", log.images.size()},
+                        {"images", logged_images},
                         {"true_poses", log.true_poses.size()},
                         {"lines", read_report.lines}};
   report["noise"] = {{"pixel_stddev_px", options.pixel_noise_stddev_px},
@@ -418,7 +546,11 @@ CalibrationOutput Calibrate(const CalibrateArgs& args) {
         {"camera_map_nees", map_nees},
         {"camera_map_nees_dof", dof}};
   }
-  report["intrinsics_from_images"] = "not built (needs frontends/calibration)";
+  report["images"] = {{"frames", images.images},
+                      {"unreadable", images.unreadable},
+                      {"without_target_tags", images.without_target_tags},
+                      {"foreign_tags", images.foreign_tags},
+                      {"target_detections", images.detections}};
   report["warnings"] = warnings.ToJson();
   io::TextWriter report_file((out / "report.json").string());
   report_file.Write(report.dump(2) + "\n");
@@ -438,12 +570,6 @@ CalibrationOutput Calibrate(const CalibrateArgs& args) {
 namespace {
 
 int RunCalibrate(const CalibrateArgs& args) {
-  if (args.intrinsics_from_images) {
-    std::cerr << "sightline calibrate: --intrinsics-from-images: not built yet (needs the "
-                 "intrinsic calibration of frontends/calibration, issue #4 item 4); give "
-                 "intrinsics in the log's SL_CAMERA lines or with --world\n";
-    return kExitNotBuilt;
-  }
   std::cout << Calibrate(args).summary.dump(2) << std::endl;
   return kExitOk;
 }
@@ -482,8 +608,12 @@ void AddCalibrateCommand(CLI::App* app, CommandRunner* selected) {
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   sub->add_flag("--intrinsics-from-images", args->intrinsics_from_images,
-                "estimate intrinsics from the log's images (not built yet: needs "
-                "frontends/calibration)");
+                "estimate the intrinsics of every camera with images from them, even where the "
+                "log or --world gives intrinsics (without it: only for cameras that have none)");
+  sub->add_option("--max-calibration-views", args->max_calibration_views,
+                  "at most this many of a camera's images (evenly spread) for its intrinsics")
+      ->check(CLI::Range(1, 10000))
+      ->capture_default_str();
 }
 
 }  // namespace sightline::cli

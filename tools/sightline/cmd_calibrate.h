@@ -21,6 +21,7 @@ struct CalibrateArgs {
   double pixel_noise_px = 0.0;  // 0: from the log's PARAMs or the world
   double gate_probability = 0.9999;
   bool intrinsics_from_images = false;
+  int max_calibration_views = 40;
   // Motion input other than the log's odometry (see cmd_calibrate.cc).
   std::string trajectory;
   std::vector<double> trajectory_alphas{1e-5, 1e-7, 1e-4, 1e-6};
@@ -33,7 +34,7 @@ struct CalibrationOutput {
 
 // Reads the log (malformed lines skipped with warnings), runs the EKF and
 // writes args.out/cameras.yaml and args.out/report.json. Throws InputError
-// for unusable input. 'intrinsics_from_images' must be false (not built).
+// for unusable input.
 CalibrationOutput Calibrate(const CalibrateArgs& args);
 
 // The helpers the calibration report and the cross-check share:

@@ -1,9 +1,11 @@
 // sightline simulate: drive the simulated robot along a waypoint path through
 // a world and write the run log plus its ground truth.
+#include <cstdio>
 #include <filesystem>
 #include <iostream>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
 
 #include "frontends/io/cameras_yaml.h"
 #include "frontends/io/carmen.h"
@@ -11,6 +13,7 @@
 #include "frontends/io/text_io.h"
 #include "frontends/io/tum.h"
 #include "frontends/io/world_file.h"
+#include "frontends/sim/render.h"
 #include "frontends/sim/simulator.h"
 #include "tools/sightline/command.h"
 
@@ -27,6 +30,11 @@ struct SimulateArgs {
   bool no_laser = false;
   bool no_cameras = false;
   double speed_mps = 0.5;
+  // Camera frames as images instead of detections.
+  bool images = false;
+  int image_every = 1;
+  std::string tag_bitmaps = "data/apriltag/tags";
+  bool no_intrinsics = false;
 };
 
 // "dir/run.log" -> "dir/run" (also strips .gz), for the companion files.
@@ -34,6 +42,87 @@ std::string Stem(const std::string& out) {
   std::filesystem::path p(out);
   if (p.extension() == ".gz") p = p.replace_extension();
   return (p.parent_path() / p.stem()).string();
+}
+
+struct ImageFrames {
+  int frames = 0;    // camera frames with detections
+  int rendered = 0;  // of them written as images
+  std::string folder;
+};
+
+// The run as an image-recording network would log it: every image_every-th
+// frame of each camera (the detections of one camera at one time) becomes an
+// SL_IMAGE whose PNG is the rendered view of the robot target from the true
+// camera at the true robot pose (frontends/sim/render.h); its detections are
+// left to the offline job. The other frames are dropped.
+RunLog WithImages(const RunLog& log, const World& world, const SimulateArgs& args,
+                  const std::string& stem, ImageFrames* frames) {
+  const sim::TagBitmaps bitmaps = sim::TagBitmaps::LoadTag36h11(args.tag_bitmaps);
+  std::map<double, Pose2> truth;
+  for (const TruePose& t : log.true_poses) truth[t.time_s] = t.pose_map_robot;
+  const std::filesystem::path folder = stem + ".images";
+  io::EnsureDirectory(folder.string());
+  frames->folder = folder.string();
+  Rng rng(args.seed ^ 0x696d616765ULL);  // the images' own noise stream
+  RunLog out;
+  out.params = log.params;
+  out.cameras = log.cameras;
+  out.target = log.target;
+  out.true_camera_poses = log.true_camera_poses;
+  std::map<std::string, int> per_camera;
+  const TargetDetection* last = nullptr;
+  for (const RunLog::MessageRef& ref : log.order) {
+    if (ref.type != RunLog::MessageType::kDetection) {
+      switch (ref.type) {
+        case RunLog::MessageType::kOdometry:
+          out.Add(log.odometry[ref.index]);
+          break;
+        case RunLog::MessageType::kLaser:
+          out.Add(log.scans[ref.index]);
+          break;
+        case RunLog::MessageType::kTruePose:
+          out.Add(log.true_poses[ref.index]);
+          break;
+        case RunLog::MessageType::kImage:
+          out.Add(log.images[ref.index]);
+          break;
+        default:
+          break;
+      }
+      continue;
+    }
+    const TargetDetection& d = log.detections[ref.index];
+    const bool same_frame =
+        last != nullptr && last->camera_id == d.camera_id && last->time_s == d.time_s;
+    last = &d;
+    if (same_frame) continue;
+    ++frames->frames;
+    if (per_camera[d.camera_id]++ % args.image_every != 0) continue;
+    const CameraSpec* camera = world.FindCamera(d.camera_id);
+    const auto robot = truth.find(d.time_s);
+    if (camera == nullptr || robot == truth.end()) {
+      throw InputError("simulate --images: detection of '" + d.camera_id + "' at " +
+                       io::FormatShort(d.time_s) + " s without its camera or true pose");
+    }
+    const Pose3 pose_camera_target =
+        camera->pose_map_camera.inverse() * Pose3FromPose2(robot->second);
+    const cv::Mat image = sim::RenderTargetView(camera->intrinsics, pose_camera_target,
+                                                world.target, bitmaps, sim::RenderOptions(), &rng);
+    char name[96];
+    std::snprintf(name, sizeof(name), "%s_%06d.png", d.camera_id.c_str(),
+                  per_camera[d.camera_id] - 1);
+    const std::filesystem::path file = folder / name;
+    if (!cv::imwrite(file.string(), image)) {
+      throw InputError(file.string(), 0, "could not write the image");
+    }
+    CameraImage frame;
+    frame.time_s = d.time_s;
+    frame.camera_id = d.camera_id;
+    frame.image_path = (folder.filename() / name).string();  // relative to the log
+    out.Add(frame);
+    ++frames->rendered;
+  }
+  return out;
 }
 
 int RunSimulate(const SimulateArgs& args) {
@@ -57,9 +146,16 @@ int RunSimulate(const SimulateArgs& args) {
     failure = args.path + ": " + e.what();
   }
 
-  const RunLog& log = simulator.log();
   const std::filesystem::path out_dir = std::filesystem::path(args.out).parent_path();
   if (!out_dir.empty()) io::EnsureDirectory(out_dir.string());
+  const std::string stem = Stem(args.out);
+  ImageFrames frames;
+  RunLog imaged;
+  if (args.images) imaged = WithImages(simulator.log(), world, args, stem, &frames);
+  RunLog& log = args.images ? imaged : simulator.mutable_log();
+  if (args.no_intrinsics) {
+    for (DeclaredCamera& c : log.cameras) c.intrinsics.reset();
+  }
   io::CarmenWriteOptions write_options;
   if (args.laser_format == "flaser") {
     // FLASER has no accuracy field: the scans go out without it.
@@ -71,7 +167,6 @@ int RunSimulate(const SimulateArgs& args) {
     io::WriteCarmenLog(log, args.out, write_options);
   }
 
-  const std::string stem = Stem(args.out);
   std::vector<io::StampedPose2> truth, odom;
   for (const TruePose& t : log.true_poses) {
     truth.push_back({t.time_s, t.pose_map_robot});
@@ -81,7 +176,7 @@ int RunSimulate(const SimulateArgs& args) {
   io::WriteTumTrajectory2d(odom, stem + ".odom.tum");
   std::vector<io::CameraRecord> cameras;
   std::map<std::string, int> per_camera;
-  for (const TargetDetection& d : log.detections) ++per_camera[d.camera_id];
+  for (const TargetDetection& d : simulator.log().detections) ++per_camera[d.camera_id];
   for (const CameraSpec& c : world.cameras) {
     io::CameraRecord r;
     r.camera = c;
@@ -98,7 +193,12 @@ int RunSimulate(const SimulateArgs& args) {
   summary["distance_m"] = simulator.distance_travelled_m();
   summary["odometry_messages"] = log.odometry.size();
   summary["scans"] = log.scans.size();
-  summary["detections"] = log.detections.size();
+  summary["detections"] = simulator.log().detections.size();
+  if (args.images) {
+    summary["image_frames"] = frames.frames;
+    summary["images"] = frames.rendered;
+    summary["images_folder"] = frames.folder;
+  }
   nlohmann::json seen = nlohmann::json::object();
   for (const auto& [id, n] : per_camera) seen[id] = n;
   summary["detections_per_camera"] = seen;
@@ -144,6 +244,18 @@ void AddSimulateCommand(CLI::App* app, CommandRunner* selected) {
   sub->add_option("--speed", args->speed_mps, "maximum speed, m/s")->capture_default_str();
   sub->add_flag("--no-laser", args->no_laser, "do not simulate the laser");
   sub->add_flag("--no-cameras", args->no_cameras, "do not simulate camera detections");
+  sub->add_flag("--images", args->images,
+                "log camera frames as rendered images (SL_IMAGE, PNG in STEM.images/) instead of "
+                "detections, for the offline job's detector and intrinsic calibration");
+  sub->add_option("--image-every", args->image_every,
+                  "with --images: keep every N-th frame of each camera (the others are dropped)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  sub->add_option("--tag-bitmaps", args->tag_bitmaps,
+                  "with --images: folder of the tag36h11 bitmaps (tag36_11_NNNNN.png)")
+      ->capture_default_str();
+  sub->add_flag("--no-intrinsics", args->no_intrinsics,
+                "declare the cameras without intrinsics (an uncalibrated network)");
 }
 
 }  // namespace sightline::cli
