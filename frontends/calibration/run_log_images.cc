@@ -20,25 +20,12 @@ RunLog DetectTargetInImages(const RunLog& log, const std::string& log_path,
   ImageDetectionReport& r = report != nullptr ? *report : local;
   r = ImageDetectionReport();
   apriltag::TagDetector detector(options);
-  RunLog out;
-  out.params = log.params;
-  out.cameras = log.cameras;
-  out.target = log.target;
-  out.true_camera_poses = log.true_camera_poses;
+  RunLog out = log.WithoutMessages();
   for (size_t m = 0; m < log.order.size(); ++m) {
     const RunLog::MessageRef& ref = log.order[m];
     switch (ref.type) {
-      case RunLog::MessageType::kOdometry:
-        out.Add(log.odometry[ref.index]);
-        break;
-      case RunLog::MessageType::kLaser:
-        out.Add(log.scans[ref.index]);
-        break;
-      case RunLog::MessageType::kDetection:
-        out.Add(log.detections[ref.index]);
-        break;
-      case RunLog::MessageType::kTruePose:
-        out.Add(log.true_poses[ref.index]);
+      default:
+        out.AddFrom(log, ref);
         break;
       case RunLog::MessageType::kImage: {
         const CameraImage& image = log.images[ref.index];

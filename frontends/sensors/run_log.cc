@@ -35,6 +35,35 @@ void RunLog::Add(const TruePose& m) {
   true_poses.push_back(m);
 }
 
+void RunLog::AddFrom(const RunLog& other, const MessageRef& ref) {
+  switch (ref.type) {
+    case MessageType::kOdometry:
+      Add(other.odometry[ref.index]);
+      break;
+    case MessageType::kLaser:
+      Add(other.scans[ref.index]);
+      break;
+    case MessageType::kDetection:
+      Add(other.detections[ref.index]);
+      break;
+    case MessageType::kImage:
+      Add(other.images[ref.index]);
+      break;
+    case MessageType::kTruePose:
+      Add(other.true_poses[ref.index]);
+      break;
+  }
+}
+
+RunLog RunLog::WithoutMessages() const {
+  RunLog out;
+  out.params = params;
+  out.cameras = cameras;
+  out.target = target;
+  out.true_camera_poses = true_camera_poses;
+  return out;
+}
+
 double RunLog::MessageTime(const MessageRef& ref) const {
   switch (ref.type) {
     case MessageType::kOdometry:

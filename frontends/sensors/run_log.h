@@ -50,6 +50,11 @@ struct RunLog {
   void Add(const TargetDetection& m);
   void Add(const CameraImage& m);
   void Add(const TruePose& m);
+  // Appends message 'ref' of 'other'.
+  void AddFrom(const RunLog& other, const MessageRef& ref);
+  // A copy with the declarations, parameters and true camera poses but no
+  // messages, to rebuild a log message by message.
+  RunLog WithoutMessages() const;
   double MessageTime(const MessageRef& ref) const;
 };
 

@@ -64,31 +64,12 @@ RunLog WithImages(const RunLog& log, const World& world, const SimulateArgs& arg
   io::EnsureDirectory(folder.string());
   frames->folder = folder.string();
   Rng rng(args.seed ^ 0x696d616765ULL);  // the images' own noise stream
-  RunLog out;
-  out.params = log.params;
-  out.cameras = log.cameras;
-  out.target = log.target;
-  out.true_camera_poses = log.true_camera_poses;
+  RunLog out = log.WithoutMessages();
   std::map<std::string, int> per_camera;
   const TargetDetection* last = nullptr;
   for (const RunLog::MessageRef& ref : log.order) {
     if (ref.type != RunLog::MessageType::kDetection) {
-      switch (ref.type) {
-        case RunLog::MessageType::kOdometry:
-          out.Add(log.odometry[ref.index]);
-          break;
-        case RunLog::MessageType::kLaser:
-          out.Add(log.scans[ref.index]);
-          break;
-        case RunLog::MessageType::kTruePose:
-          out.Add(log.true_poses[ref.index]);
-          break;
-        case RunLog::MessageType::kImage:
-          out.Add(log.images[ref.index]);
-          break;
-        default:
-          break;
-      }
+      out.AddFrom(log, ref);
       continue;
     }
     const TargetDetection& d = log.detections[ref.index];
