@@ -132,27 +132,33 @@ struct RelativePose3Error {
 // SE-Sync SE(3) edge, residual (12):
 //   [sqrt(tau) (t_b - t_a - R_a t~); sqrt(kappa) vec(R_b - R_a R~)].
 struct SeSyncPose3Error {
+  // The SE-Sync edge cost (Rosen et al. 2019, Eq. 4)
+  //   tau ||t_b - t_a - R_a t_z||^2 + kappa ||R_b - R_a R_z||_F^2
+  // in 6 residuals instead of 12: with E = R_z^T R_a^T R_b, a rotation by
+  // theta, ||R_b - R_a R_z||_F^2 = ||E - I||_F^2 = 4 - 4 cos(theta)
+  // = 8 sin^2(theta / 2) = 8 |vec(q_E)|^2 for the unit quaternion q_E
+  // (taken with w >= 0). The cost is the same function of the poses; the
+  // Jacobian has half the rows, which halves the cost of forming J^T J.
   SeSyncPose3Error(const Pose3& measurement, const SeSyncWeights& weights)
       : t_z(measurement.translation()),
-        r_z(measurement.rotation()),
+        q_z_inverse(Eigen::Quaterniond(measurement.rotation()).conjugate()),
         sqrt_tau(std::sqrt(weights.tau)),
-        sqrt_kappa(std::sqrt(weights.kappa)) {}
+        rotation_scale(std::sqrt(8.0 * weights.kappa)) {}
   template <typename T>
   bool operator()(const T* a, const T* b, T* residual) const {
     const Eigen::Map<const Eigen::Matrix<T, 3, 1>> t_a(a), t_b(b);
-    const Eigen::Matrix<T, 3, 3> r_a =
-        Eigen::Map<const Eigen::Quaternion<T>>(a + 3).toRotationMatrix();
-    const Eigen::Matrix<T, 3, 3> r_b =
-        Eigen::Map<const Eigen::Quaternion<T>>(b + 3).toRotationMatrix();
+    const Eigen::Map<const Eigen::Quaternion<T>> q_a(a + 3), q_b(b + 3);
     Eigen::Map<Eigen::Matrix<T, 3, 1>> map_residual(residual);
-    map_residual = T(sqrt_tau) * (t_b - t_a - r_a * t_z.cast<T>());
-    Eigen::Map<Eigen::Matrix<T, 3, 3>> map_residual_3(residual + 3);
-    map_residual_3 = T(sqrt_kappa) * (r_b - r_a * r_z.cast<T>());
+    map_residual = T(sqrt_tau) * (t_b - t_a - q_a * t_z.cast<T>());
+    const Eigen::Quaternion<T> e = q_z_inverse.cast<T>() * q_a.conjugate() * q_b;
+    const T sign = e.w() < T(0) ? T(-1) : T(1);
+    Eigen::Map<Eigen::Matrix<T, 3, 1>> map_residual_rotation(residual + 3);
+    map_residual_rotation = (T(rotation_scale) * sign) * e.vec();
     return true;
   }
   Eigen::Vector3d t_z;
-  Eigen::Matrix3d r_z;
-  double sqrt_tau, sqrt_kappa;
+  Eigen::Quaterniond q_z_inverse;
+  double sqrt_tau, rotation_scale;
 };
 
 // Prior on an SE(3) pose in g2o's convention (X_a = identity), r = U e.

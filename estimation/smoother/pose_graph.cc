@@ -148,7 +148,7 @@ void PoseGraphSmoother::AddSeSyncRelativePose3(int from, int to, const Pose3& me
                                                const RobustLoss& loss) {
   double* a = Se3Block(from, "SE-Sync SE(3) edge");
   double* b = Se3Block(to, "SE-Sync SE(3) edge");
-  problem_->AddResidualBlock(new ceres::AutoDiffCostFunction<SeSyncPose3Error, 12, 7, 7>(
+  problem_->AddResidualBlock(new ceres::AutoDiffCostFunction<SeSyncPose3Error, 6, 7, 7>(
                                  new SeSyncPose3Error(measurement, weights)),
                              MakeLoss(loss), a, b);
 }

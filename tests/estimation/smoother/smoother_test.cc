@@ -188,6 +188,34 @@ TEST(Costs, Edge3MatchesHandComputation) {
   }
 }
 
+// The SE-Sync SE(3) edge is evaluated with 6 residuals (the rotation term as
+// sqrt(8 kappa) vec(q_E)); its cost must be the Frobenius form of Rosen et
+// al. 2019 for any poses, rotations beyond 90 degrees (w < 0) included.
+TEST(Costs, SeSyncEdge3EqualsTheFrobeniusFormForRandomPoses) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-3.0, 3.0);
+  Matrix6d info = Matrix6d::Zero();
+  info.diagonal() << 4, 5, 6, 40, 50, 60;
+  const SeSyncWeights w = SeSyncWeights3(info);
+  int large = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    const Pose3 a = MakeTestPose3(u(rng), u(rng), u(rng), u(rng), u(rng), u(rng));
+    const Pose3 b = MakeTestPose3(u(rng), u(rng), u(rng), u(rng), u(rng), u(rng));
+    const Pose3 z = MakeTestPose3(u(rng), u(rng), u(rng), u(rng), u(rng), u(rng));
+    PoseGraphSmoother s;
+    s.AddPose3(0, a);
+    s.AddPose3(1, b);
+    s.AddSeSyncRelativePose3(0, 1, z, w);
+    const Eigen::Matrix3d ra = a.rotation(), rb = b.rotation(), rz = z.rotation();
+    const double expected =
+        w.tau * (b.translation() - a.translation() - ra * z.translation()).squaredNorm() +
+        w.kappa * (rb - ra * rz).squaredNorm();
+    EXPECT_NEAR(s.Cost(), expected, 1e-9 * std::max(1.0, expected));
+    large += Eigen::AngleAxisd(rz.transpose() * ra.transpose() * rb).angle() > M_PI / 2 ? 1 : 0;
+  }
+  EXPECT_GT(large, 20);
+}
+
 TEST(Costs, Mahalanobis3MatchesUpperCholeskyWeighting) {
   const Pose3 a = MakeTestPose3(0.5, -1, 2, 0.3, 0.2, -0.4);
   const Pose3 b = MakeTestPose3(1.5, -0.2, 2.3, 0.1, 0.25, 0.1);
