@@ -244,6 +244,32 @@ TEST_F(CalibrateCliTest, CommandLineErrors) {
 // decimetres of this world's wheel odometry. (Running `sightline slam` first
 // would make this test much slower; tests/estimation/camnet checks the
 // filter with a noisy trajectory.)
+// The documented pipeline: `sightline slam` on the run's laser, then
+// `calibrate --trajectory` on its trajectory.tum. The same drive with the
+// laser on; the laser SLAM's trajectory must calibrate the seen cameras
+// several times better than the wheel odometry does.
+TEST_F(CalibrateCliTest, SlamTrajectoryFeedsTheCalibration) {
+  const std::string log = Dir() + "/laser.log";
+  const Result s = Sightline(
+      {"simulate", "--world", World(), "--path", Dir() + "/path.txt", "--seed", "3", "--out", log});
+  ASSERT_EQ(s.code, 0) << s.err;
+  const Result slam = Sightline(
+      {"slam", "--log", log, "--particles", "10", "--seed", "1", "--out", Dir() + "/slam"});
+  ASSERT_EQ(slam.code, 0) << slam.err;
+  const Result odometry = Sightline({"calibrate", "--log", log, "--out", Dir() + "/calib_odom"});
+  ASSERT_EQ(odometry.code, 0) << odometry.err;
+  const Result with_slam = Sightline({"calibrate", "--log", log, "--out", Dir() + "/calib_slam",
+                                      "--trajectory", Dir() + "/slam/trajectory.tum"});
+  ASSERT_EQ(with_slam.code, 0) << with_slam.err;
+  const auto a = nlohmann::json::parse(odometry.out)["errors_vs_truth"];
+  const auto b = nlohmann::json::parse(with_slam.out)["errors_vs_truth"];
+  ASSERT_GE(b["cameras"].get<int>(), 2);
+  EXPECT_EQ(b["cameras"], a["cameras"]);
+  EXPECT_LT(b["position_median_m"].get<double>(), 0.15);
+  EXPECT_LT(b["position_median_m"].get<double>(), 0.5 * a["position_median_m"].get<double>())
+      << "odometry " << a.dump() << "\nslam " << b.dump();
+}
+
 TEST_F(CalibrateCliTest, UsesAGivenTrajectoryAsTheMotionInput) {
   const std::string out = Dir() + "/calib_trajectory";
   const Result r =
