@@ -27,12 +27,13 @@
 // Images: every SL_IMAGE frame goes through the AprilTag detector
 // (frontends/calibration/run_log_images.h) and its target-tag detections take
 // its place in the log; unreadable frames and frames without target tags are
-// counted warnings. Intrinsics come from the log's SL_CAMERA lines, else from
-// --world, else from the camera's images (the robot target as the
-// calibration board, frontends/calibration/intrinsics.h; at most
-// --max-calibration-views frames, evenly spread over the run); with
-// --intrinsics-from-images the images are used for every camera that has
-// them. Cameras without intrinsics are reported as 'no_intrinsics'.
+// counted warnings (frames without target tags are only counted).
+// Intrinsics come from the log's SL_CAMERA lines, else from --world, else
+// from the camera's images: every detection, placed by the robot's pose
+// (odometry or --trajectory) at its time, in one fit
+// (CalibrateIntrinsicsFromPosedViews in frontends/calibration/intrinsics.h).
+// With --intrinsics-from-images the images are used for every camera that
+// has them. Cameras without intrinsics are reported as 'no_intrinsics'.
 #include "tools/sightline/cmd_calibrate.h"
 
 #include <algorithm>
@@ -222,12 +223,10 @@ CalibrationOutput Calibrate(const CalibrateArgs& args) {
       warnings.Add(p.kind, args.log + ":" + std::to_string(message_line(image_message[p.image])),
                    p.message);
     }
-    io::CarmenReadReport remapped = read_report;
-    remapped.message_lines.clear();
-    for (const size_t source : images.source_message) {
-      remapped.message_lines.push_back(message_line(source));
-    }
-    read_report.message_lines = remapped.message_lines;
+    // The file lines of the new log's messages (an image's detections: the image's line).
+    std::vector<int> lines;
+    for (const size_t source : images.source_message) lines.push_back(message_line(source));
+    read_report.message_lines = std::move(lines);
     log = std::move(detected);
   }
 
@@ -309,23 +308,25 @@ CalibrationOutput Calibrate(const CalibrateArgs& args) {
     // A target a few hundred pixels across pins k3 down poorly.
     board_options.fix_k3 = true;
     try {
-      // A first guess from the views one by one, then the posed views.
+      // The posed-view fit starts from several focal lengths by itself; it
+      // needs the image size, which SL_CAMERA declares. A log that does not
+      // gets it (and one more start) from a calibration of the views one
+      // by one.
       CameraIntrinsics initial;
-      try {
+      initial.width = c.width;
+      initial.height = c.height;
+      if (c.width <= 0 || c.height <= 0) {
         initial = calibration::CalibrateIntrinsicsFromFiles(
                       paths, calibration::TagTargetBoard(target), board_options)
                       .camera;
-      } catch (const InputError&) {
-        initial.width = c.width;
-        initial.height = c.height;
-        initial.fx = initial.fy = std::max(c.width, 1);
-        initial.cx = 0.5 * c.width;
-        initial.cy = 0.5 * c.height;
+      } else {
+        initial.fx = initial.fy = c.width;
+        initial.cx = 0.5 * c.width - 0.5;
+        initial.cy = 0.5 * c.height - 0.5;
       }
       const std::vector<calibration::PosedTargetView> posed = PosedViews(log, c.id);
       const calibration::IntrinsicsResult result = calibration::CalibrateIntrinsicsFromPosedViews(
-          posed, target, initial.width > 0 ? initial.width : c.width,
-          initial.height > 0 ? initial.height : c.height, initial);
+          posed, target, initial.width, initial.height, initial);
       *k = result.camera;
       nlohmann::json j{{"rms_px", result.rms_px},
                        {"method", "posed views (robot motion)"},
@@ -611,7 +612,8 @@ void AddCalibrateCommand(CLI::App* app, CommandRunner* selected) {
                 "estimate the intrinsics of every camera with images from them, even where the "
                 "log or --world gives intrinsics (without it: only for cameras that have none)");
   sub->add_option("--max-calibration-views", args->max_calibration_views,
-                  "at most this many of a camera's images (evenly spread) for its intrinsics")
+                  "when SL_CAMERA gives no image size: at most this many of a camera's images "
+                  "(evenly spread) for the first guess of its intrinsics")
       ->check(CLI::Range(1, 10000))
       ->capture_default_str();
 }
