@@ -73,17 +73,22 @@ GroundTruthScore TruthScorer::Score(const Explorer& explorer, const Pose2& true_
   const GridGeometry& g = truth.geometry();
   if (explorer.rbpf().initialized()) {
     const grid::OccupancyGrid& map = explorer.BestMap();
-    size_t explored = 0;
+    size_t explored = 0, observed = 0;
     for (int y = 0; y < g.height; ++y) {
       for (int x = 0; x < g.width; ++x) {
         const CellIndex c{x, y};
         if (reachable_[g.Index(c)] == 0) continue;
         const CellIndex e = map.WorldToCell(g.CellCenter(c));
-        explored += map.IsKnown(e) && map.IsFree(e) ? 1 : 0;
+        if (!map.IsKnown(e)) continue;
+        ++observed;
+        explored += map.IsFree(e) ? 1 : 0;
       }
     }
     s.explored_area_m2 = static_cast<double>(explored) * g.CellArea();
     s.explored_fraction = reachable_area_m2_ > 0 ? s.explored_area_m2 / reachable_area_m2_ : 0.0;
+    s.observed_fraction = reachable_area_m2_ > 0
+                              ? static_cast<double>(observed) * g.CellArea() / reachable_area_m2_
+                              : 0.0;
     // Map error: known cells the estimate classifies against the truth (an
     // occupied estimate is right within one true cell of a true wall).
     CellIndex lo, hi;

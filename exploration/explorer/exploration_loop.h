@@ -23,6 +23,11 @@ namespace sightline::exploration {
 struct GroundTruthScore {
   double explored_fraction = 0.0;  // of the free area reachable from the start, known free
   double explored_area_m2 = 0.0;
+  // ... observed at all (known, whatever the estimate says it is): the
+  // coverage in the narrow sense; the cells of it that the estimate gets
+  // wrong (e.g. free cells next to a wall drawn one cell thick) count in
+  // map_error.
+  double observed_fraction = 0.0;
   double reachable_area_m2 = 0.0;
   double map_error = 0.0;  // fraction of known cells classified against the truth
   int known_cells = 0;

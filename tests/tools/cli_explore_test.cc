@@ -35,6 +35,10 @@ TEST(CliExplore, WritesEverythingForAShortNearestFrontierRun) {
   const double explored = s["explored_fraction"].get<double>();
   EXPECT_GT(explored, 0.05);
   EXPECT_LE(explored, 1.0);
+  // Observed (known) covers known-free, and not by much on a clean map.
+  const double observed = s["observed_fraction"].get<double>();
+  EXPECT_GE(observed, explored);
+  EXPECT_LT(observed, explored + 0.1);
   // One CSV row per decision, the header included; candidates name a choice.
   const std::vector<std::string> decisions = ReadLines(out + "/decisions.csv");
   ASSERT_EQ(decisions.size(), 5u);

@@ -169,6 +169,7 @@ int RunExplore(ExploreArgs args) {
       {"mean_decision_seconds",
        result.records.empty() ? 0.0 : decision_s / static_cast<double>(result.records.size())},
       {"explored_fraction", s.explored_fraction},
+      {"observed_fraction", s.observed_fraction},
       {"explored_area_m2", s.explored_area_m2},
       {"reachable_area_m2", s.reachable_area_m2},
       {"map_error", s.map_error},
