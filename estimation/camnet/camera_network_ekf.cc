@@ -172,6 +172,10 @@ bool CameraNetworkEkfOptions::IsValid(std::string* why) const {
   if (!(max_view_angle_rad > 0.0 && max_view_angle_rad <= M_PI)) {
     return fail("max_view_angle_rad must be in (0, pi]");
   }
+  if (!(predicted_range_margin_m >= 0.0) || !(predicted_view_angle_margin_rad >= 0.0) ||
+      !(predicted_image_margin_px >= 0.0) || !(predicted_tag_size_factor >= 1.0)) {
+    return fail("the predicted-visibility margins must be >= 0 and the tag size factor >= 1");
+  }
   return true;
 }
 
@@ -851,20 +855,24 @@ CameraNetworkEkf::Measurement CameraNetworkEkf::PredictedMeasurement(const Mappe
     const Pose3 map_tag = map_robot * tag.pose_robot_tag;
     const Eigen::Vector3d to_camera = camera_position - map_tag.translation();
     const double distance = to_camera.norm();
-    if (!(distance <= camera.max_detection_range_m) || distance < 1e-9) continue;
-    const Eigen::Vector3d face_normal = -map_tag.linear().col(2);
-    if (!(face_normal.dot(to_camera) > distance * std::cos(config.options.max_view_angle_rad))) {
+    const CameraNetworkEkfOptions& o = config.options;
+    if (!(distance <= camera.max_detection_range_m - o.predicted_range_margin_m) ||
+        distance < 1e-9) {
       continue;
     }
+    const Eigen::Vector3d face_normal = -map_tag.linear().col(2);
+    const double view_angle =
+        std::max(0.0, o.max_view_angle_rad - o.predicted_view_angle_margin_rad);
+    if (!(face_normal.dot(to_camera) > distance * std::cos(view_angle))) continue;
     const auto& corners = config.corners_in_robot.at(tag.id);
     std::array<Eigen::Vector2d, 4> uv;
     bool visible = true;
     for (size_t c = 0; c < 4 && visible; ++c) {
       visible = Project(camera.intrinsics, camera_map * (map_robot * corners[c]), &uv[c]) &&
-                camera.intrinsics.InImage(uv[c]);
+                camera.intrinsics.InImage(uv[c], o.predicted_image_margin_px);
     }
     for (size_t c = 0; c < 4 && visible; ++c) {
-      visible = (uv[c] - uv[(c + 1) % 4]).norm() >= config.options.min_tag_size_px;
+      visible = (uv[c] - uv[(c + 1) % 4]).norm() >= o.min_tag_size_px * o.predicted_tag_size_factor;
     }
     if (visible && config.occlusion_map != nullptr) {
       const Eigen::Vector2d from = camera_position.head<2>();

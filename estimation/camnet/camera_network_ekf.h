@@ -154,6 +154,17 @@ struct CameraNetworkEkfOptions {
   // single updates, which see fresh odometry noise between detections; 14%
   // at 0.2 m: camnet_test BeliefPredictsGainOnlyWherePathsCrossACameraView).
   double predicted_update_spacing_m = 0.1;
+  // Predicted detections may be required to lie inside every visibility
+  // limit by these margins (range, view angle, image border; tag size times
+  // the factor). The prediction places the cameras at their estimates and
+  // the robot on the plan, both off by decimetres, so near a limit a
+  // detection is a coin toss that a planner learns to exploit (the values
+  // exploration uses: exploration/explorer/explorer.h). Off by default:
+  // the filter's own model, as Meger's graph trials use it.
+  double predicted_range_margin_m = 0.0;
+  double predicted_view_angle_margin_rad = 0.0;
+  double predicted_image_margin_px = 0.0;
+  double predicted_tag_size_factor = 1.0;
   double max_view_angle_rad = 75.0 * M_PI / 180.0;
   double min_tag_size_px = 12.0;
 

@@ -34,10 +34,19 @@
 namespace sightline::exploration {
 
 // The EKF as exploration uses it: its Belief entropy is the camera map's
-// (the RBPF's trajectory entropy carries the robot's pose uncertainty).
+// (the RBPF's trajectory entropy carries the robot's pose uncertainty), and
+// predicted detections keep clear of the visibility limits. Without the
+// margins the planner exploits them: in the hospital (infogain, alpha 0.2,
+// seed 1) twelve place revisits in a row each predicted 2.5 nats from a
+// camera that never saw the robot there; with them, cameras 6 cm / 0.16 deg
+// median instead of 17 cm / 0.42 deg and map error 0.47 % instead of 1.0 %.
 inline camnet::CameraNetworkEkfOptions ExplorationEkfOptions() {
   camnet::CameraNetworkEkfOptions o;
   o.belief_entropy = camnet::CameraNetworkEkfOptions::BeliefEntropy::kCameraMap;
+  o.predicted_range_margin_m = 0.5;
+  o.predicted_view_angle_margin_rad = 10.0 * M_PI / 180.0;
+  o.predicted_image_margin_px = 20.0;
+  o.predicted_tag_size_factor = 1.5;
   return o;
 }
 

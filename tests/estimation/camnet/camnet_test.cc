@@ -369,6 +369,51 @@ TEST(CameraNetworkEkfTest, OdometryGrowsTheRobotCovarianceAndCarriesTheCrossTerm
   EXPECT_GT(eig.eigenvalues().minCoeff(), 0.0);
 }
 
+// The gain of predicted detections along a straight path from 5 m behind the
+// first view (after driving there on odometry alone) back to 'goal'.
+double PredictedGainTowards(const CameraNetworkEkfOptions& options, const Eigen::Vector2d& goal) {
+  Scene scene;
+  CameraNetworkEkf ekf(options, scene.target, {{"wall", scene.k, 8.0}}, kFirstView);
+  Rng rng(3);
+  EXPECT_EQ(ekf.Update("wall", Observe(scene.target, scene.k, scene.camera, kFirstView, &rng, 0.5))
+                .outcome,
+            DetectionOutcome::kInitialized);
+  Pose2 odom = kFirstView;
+  for (int i = 0; i < 100; ++i) {
+    const Pose2 next = odom * Pose2(-0.05, 0.0, 0.0);
+    ekf.Predict(odom, next);
+    odom = next;
+  }
+  const double h0 = ekf.Entropy();
+  PlannedPath p;
+  for (int i = 0; i <= 40; ++i) {
+    const double f = i / 40.0;
+    p.poses_map_robot.emplace_back(odom.x + f * (goal.x() - odom.x),
+                                   odom.y + f * (goal.y() - odom.y), odom.yaw);
+  }
+  std::unique_ptr<Belief> b = ekf.Clone();
+  b->IntegratePredictedObservations(p, rng);
+  return h0 - b->Entropy();
+}
+
+// The visibility margins of predicted detections only ever remove
+// detections: some gain left, but no more than without them.
+TEST(CameraNetworkEkfTest, PredictedVisibilityMarginsOnlyRemoveDetections) {
+  Scene scene;
+  CameraNetworkEkfOptions margins = scene.options;
+  margins.predicted_range_margin_m = 0.5;
+  margins.predicted_view_angle_margin_rad = 10.0 * M_PI / 180.0;
+  margins.predicted_image_margin_px = 20.0;
+  margins.predicted_tag_size_factor = 1.5;
+  const double with_margins = PredictedGainTowards(margins, {0.5, 0.0});
+  const double without = PredictedGainTowards(scene.options, {0.5, 0.0});
+  EXPECT_GT(with_margins, 0.0);
+  EXPECT_LE(with_margins, without + 1e-9);
+  CameraNetworkEkfOptions bad = scene.options;
+  bad.predicted_tag_size_factor = 0.5;
+  EXPECT_FALSE(bad.IsValid(nullptr));
+}
+
 TEST(CameraNetworkEkfTest, BeliefPredictsGainOnlyWherePathsCrossACameraView) {
   Scene scene;
   CameraNetworkEkf ekf(scene.options, scene.target, {{"wall", scene.k, 8.0}}, kFirstView);
