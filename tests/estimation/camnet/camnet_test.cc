@@ -393,6 +393,9 @@ double PredictedGainTowards(const CameraNetworkEkfOptions& options, const Eigen:
   }
   std::unique_ptr<Belief> b = ekf.Clone();
   b->IntegratePredictedObservations(p, rng);
+  // Clones are independent of the original.
+  EXPECT_DOUBLE_EQ(ekf.Entropy(), h0);
+  EXPECT_EQ(b->Name(), "camera_network_ekf");
   return h0 - b->Entropy();
 }
 
@@ -416,62 +419,19 @@ TEST(CameraNetworkEkfTest, PredictedVisibilityMarginsOnlyRemoveDetections) {
 
 TEST(CameraNetworkEkfTest, BeliefPredictsGainOnlyWherePathsCrossACameraView) {
   Scene scene;
-  CameraNetworkEkf ekf(scene.options, scene.target, {{"wall", scene.k, 8.0}}, kFirstView);
-  Rng rng(3);
-  ASSERT_EQ(ekf.Update("wall", Observe(scene.target, scene.k, scene.camera, kFirstView, &rng, 0.5))
-                .outcome,
-            DetectionOutcome::kInitialized);
-  // Drive away from the camera first, so the robot is uncertain.
-  Pose2 odom = kFirstView;
-  for (int i = 0; i < 100; ++i) {
-    const Pose2 next = odom * Pose2(-0.05, 0.0, 0.0);
-    ekf.Predict(odom, next);
-    odom = next;
-  }
-  const double h0 = ekf.Entropy();
-  auto path = [&](const Eigen::Vector2d& goal) {
-    PlannedPath p;
-    const Pose2 start = ekf.pose_map_robot();
-    for (int i = 0; i <= 40; ++i) {
-      const double f = i / 40.0;
-      p.poses_map_robot.emplace_back(start.x + f * (goal.x() - start.x),
-                                     start.y + f * (goal.y() - start.y), start.yaw);
-    }
-    return p;
-  };
-  // Back in front of the camera, facing it (tag 0 faces +x) vs further away.
-  std::unique_ptr<Belief> toward = ekf.Clone();
-  std::unique_ptr<Belief> away = ekf.Clone();
-  toward->IntegratePredictedObservations(path({0.5, 0.0}), rng);
-  away->IntegratePredictedObservations(path({-12.0, -8.0}), rng);
-  EXPECT_LT(toward->Entropy(), h0);
-  EXPECT_GT(away->Entropy(), h0);
+  // Back in front of the camera, facing it (tag 0 faces +x), vs further away
+  // (odometry noise only: the entropy grows).
+  const double toward = PredictedGainTowards(scene.options, {0.5, 0.0});
+  EXPECT_GT(toward, 0.0);
+  EXPECT_LT(PredictedGainTowards(scene.options, {-12.0, -8.0}), 0.0);
   // Batched predicted detections (one update per 0.1 m with the variance
   // halved for the two detections it stands for) carry about what one update
   // per detection does: the same state predicted both ways. Measured: batched
   // gains are a few percent higher (no odometry noise between the two).
   CameraNetworkEkfOptions per_detection = scene.options;
   per_detection.predicted_update_spacing_m = per_detection.predicted_detection_spacing_m;
-  CameraNetworkEkf single(per_detection, scene.target, {{"wall", scene.k, 8.0}}, kFirstView);
-  Rng replay(3);
-  ASSERT_EQ(
-      single.Update("wall", Observe(scene.target, scene.k, scene.camera, kFirstView, &replay, 0.5))
-          .outcome,
-      DetectionOutcome::kInitialized);
-  Pose2 o2 = kFirstView;
-  for (int i = 0; i < 100; ++i) {
-    const Pose2 next = o2 * Pose2(-0.05, 0.0, 0.0);
-    single.Predict(o2, next);
-    o2 = next;
-  }
-  ASSERT_NEAR(single.Entropy(), h0, 1e-9);
-  std::unique_ptr<Belief> toward_single = single.Clone();
-  toward_single->IntegratePredictedObservations(path({0.5, 0.0}), rng);
-  EXPECT_NEAR(toward->Entropy() - h0, toward_single->Entropy() - h0,
-              0.08 * std::abs(toward_single->Entropy() - h0));
-  // Clones are independent of the original.
-  EXPECT_DOUBLE_EQ(ekf.Entropy(), h0);
-  EXPECT_EQ(toward->Name(), "camera_network_ekf");
+  const double single = PredictedGainTowards(per_detection, {0.5, 0.0});
+  EXPECT_NEAR(toward, single, 0.08 * std::abs(single));
 }
 
 TEST(CameraNetworkEkfTest, RejectsInvalidOptionsAndCameras) {
