@@ -10,6 +10,24 @@ Pose2 InitialPoseOfRunLog(const RunLog& log) {
   return log.odometry.empty() ? Pose2() : log.odometry.front().pose_odom_robot;
 }
 
+Pose2 PoseAtTime(const std::vector<std::pair<double, Pose2>>& poses, double t, bool* outside) {
+  if (poses.empty()) throw InputError("trajectory: no poses");
+  const auto after = std::lower_bound(
+      poses.begin(), poses.end(), t,
+      [](const std::pair<double, Pose2>& p, double time) { return p.first < time; });
+  if (after == poses.begin() || after == poses.end()) {
+    const bool exact = after != poses.end() && after->first == t;
+    if (outside != nullptr) *outside = !exact;
+    return after == poses.end() ? poses.back().second : poses.front().second;
+  }
+  if (outside != nullptr) *outside = false;
+  const auto& [t1, p1] = *after;
+  const auto& [t0, p0] = *(after - 1);
+  const double f = t1 > t0 ? (t - t0) / (t1 - t0) : 1.0;
+  return Pose2(p0.x + f * (p1.x - p0.x), p0.y + f * (p1.y - p0.y),
+               NormalizeAngle(p0.yaw + f * NormalizeAngle(p1.yaw - p0.yaw)));
+}
+
 int ReplaceOdometryWithTrajectory(const std::vector<std::pair<double, Pose2>>& trajectory,
                                   RunLog* log) {
   if (trajectory.empty()) throw InputError("trajectory: no poses");
@@ -20,22 +38,9 @@ int ReplaceOdometryWithTrajectory(const std::vector<std::pair<double, Pose2>>& t
   }
   int outside = 0;
   for (OdometryReading& odom : log->odometry) {
-    const double t = odom.time_s;
-    const auto after = std::lower_bound(
-        trajectory.begin(), trajectory.end(), t,
-        [](const std::pair<double, Pose2>& p, double time) { return p.first < time; });
-    if (after == trajectory.begin() || after == trajectory.end()) {
-      const bool exact = after != trajectory.end() && after->first == t;
-      if (!exact) ++outside;
-      odom.pose_odom_robot =
-          after == trajectory.end() ? trajectory.back().second : trajectory.front().second;
-      continue;
-    }
-    const auto& [t1, p1] = *after;
-    const auto& [t0, p0] = *(after - 1);
-    const double f = t1 > t0 ? (t - t0) / (t1 - t0) : 1.0;
-    odom.pose_odom_robot = Pose2(p0.x + f * (p1.x - p0.x), p0.y + f * (p1.y - p0.y),
-                                 NormalizeAngle(p0.yaw + f * NormalizeAngle(p1.yaw - p0.yaw)));
+    bool out = false;
+    odom.pose_odom_robot = PoseAtTime(trajectory, odom.time_s, &out);
+    outside += out ? 1 : 0;
   }
   return outside;
 }

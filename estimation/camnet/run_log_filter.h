@@ -30,6 +30,13 @@ struct RunLogFilterReport {
 // and odometry frames coincide at the start), or the origin.
 Pose2 InitialPoseOfRunLog(const RunLog& log);
 
+// The pose at time 't' of time-sorted 'poses': linear in x, y and the
+// shortest yaw difference between the neighbouring poses; the first / last
+// pose outside their span (then *outside, if given, is set, unless 't' is
+// exactly the first time). Throws InputError for no poses.
+Pose2 PoseAtTime(const std::vector<std::pair<double, Pose2>>& poses, double t,
+                 bool* outside = nullptr);
+
 // The motion input from another source than the log's odometry: a
 // trajectory of the same run (e.g. the RBPF's trajectory.tum, centimetre
 // accurate where the wheel odometry drifts by metres), as (time, pose)

@@ -135,32 +135,19 @@ std::vector<int> DetectionLines(const RunLog& log, const io::CarmenReadReport& r
 
 namespace {
 
-// The robot pose at 't' from the log's odometry (after --trajectory: the
-// trajectory's), linear between the two nearest ODOM messages.
-Pose2 OdometryPoseAt(const RunLog& log, double t) {
-  const auto& odom = log.odometry;
-  const auto after =
-      std::lower_bound(odom.begin(), odom.end(), t,
-                       [](const OdometryReading& o, double time) { return o.time_s < time; });
-  if (after == odom.begin()) return odom.front().pose_odom_robot;
-  if (after == odom.end()) return odom.back().pose_odom_robot;
-  const OdometryReading& a = *(after - 1);
-  const OdometryReading& b = *after;
-  const double f = b.time_s > a.time_s ? (t - a.time_s) / (b.time_s - a.time_s) : 0.0;
-  const Pose2 d = Between(a.pose_odom_robot, b.pose_odom_robot);
-  return a.pose_odom_robot * Pose2(f * d.x, f * d.y, f * d.yaw);
-}
-
 // The detections of 'camera' that came from images, one view per frame,
-// placed at the odometry pose of their time.
+// placed at the odometry pose of their time (linear between ODOM messages).
 std::vector<calibration::PosedTargetView> PosedViews(const RunLog& log, const std::string& camera) {
   std::vector<calibration::PosedTargetView> views;
   if (log.odometry.empty()) return views;
+  // The odometry (after --trajectory: the trajectory's) poses by time.
+  std::vector<std::pair<double, Pose2>> odometry;
+  for (const OdometryReading& o : log.odometry) odometry.emplace_back(o.time_s, o.pose_odom_robot);
   double last_time = -1.0;
   for (const TargetDetection& d : log.detections) {
     if (d.camera_id != camera || d.image_path.empty()) continue;
     if (views.empty() || d.time_s != last_time) {
-      views.push_back({OdometryPoseAt(log, d.time_s), {}});
+      views.push_back({camnet::PoseAtTime(odometry, d.time_s), {}});
       last_time = d.time_s;
     }
     views.back().tags.emplace_back(d.tag_id, d.corners_px);
