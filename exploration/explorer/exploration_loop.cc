@@ -41,6 +41,43 @@ void Feed(const RunLog& log, size_t* next, Explorer* explorer) {
 
 }  // namespace
 
+std::vector<Pose2> PathWaypoints(const std::vector<Pose2>& poses, double max_length_m,
+                                 double tolerance_m, double max_spacing_m) {
+  std::vector<Pose2> out;
+  if (poses.size() < 2) return out;
+  // The first max_length_m of the path, cut at a pose.
+  std::vector<Eigen::Vector2d> p{poses.front().translation()};
+  size_t last = 0;
+  double along = 0.0;
+  for (size_t k = 1; k < poses.size() && along < max_length_m; ++k) {
+    along += (poses[k].translation() - poses[k - 1].translation()).norm();
+    p.push_back(poses[k].translation());
+    last = k;
+  }
+  // Greedy: extend each chord while every path point it skips stays within
+  // the tolerance of it and it is at most max_spacing_m long.
+  size_t anchor = 0;
+  while (anchor + 1 < p.size()) {
+    size_t end = anchor + 1;
+    for (size_t k = anchor + 2; k < p.size(); ++k) {
+      const Eigen::Vector2d d = p[k] - p[anchor];
+      const double len = d.norm();
+      bool ok = len > 0.0 && len <= max_spacing_m;
+      for (size_t j = anchor + 1; j < k && ok; ++j) {
+        const Eigen::Vector2d v = p[j] - p[anchor];
+        const double t = std::clamp(v.dot(d) / (len * len), 0.0, 1.0);
+        ok = (v - t * d).norm() <= tolerance_m;
+      }
+      if (!ok) break;
+      end = k;
+    }
+    out.push_back(poses[end]);
+    anchor = end;
+  }
+  out.back() = poses[last];
+  return out;
+}
+
 TruthScorer::TruthScorer(const World& world) : world_(world) {
   const OccupancyMap& m = world.map;
   if (m.empty()) throw InputError("world '" + world.name + "': empty map");
@@ -181,50 +218,48 @@ LoopResult RunExploration(const World& world, sim::Simulator* sim, Explorer* exp
     rec.camera_trace = cam.trace;
     rec.camera_entropy = cam.entropy_nats;
     rec.truth = scorer.Score(*explorer, sim->true_pose());
-    if (options.on_decision) options.on_decision(rec);
     result.records.push_back(rec);
-    const Decision& d = result.records.back().decision;
+    DecisionRecord& record = result.records.back();
+    const Decision& d = record.decision;
     if (d.done) {
+      if (options.on_decision) options.on_decision(record);
       result.finished = true;
       result.stop_reason = d.reason;
       break;
     }
     const CandidateAction& a = *d.choice();
-    // The plan, moved by the estimate error, as waypoints every ~1 m.
+    // The plan, moved by the estimate error, as the simulator's waypoints.
     const Pose2 correction = sim->true_pose() * explorer->EstimatedPose().Inverse();
     std::vector<Waypoint> waypoints;
-    double along = 0.0, since = 0.0;
-    const auto& poses = a.path.poses_map_robot;
-    for (size_t k = 1; k < poses.size(); ++k) {
-      const double step = (poses[k].translation() - poses[k - 1].translation()).norm();
-      along += step;
-      since += step;
-      const bool last = k + 1 == poses.size() || along >= options.max_execution_m;
-      if (since >= 1.0 || last) {
-        const Pose2 w = correction * poses[k];
-        waypoints.push_back({w.translation(), std::nullopt});
-        since = 0.0;
-      }
-      if (along >= options.max_execution_m) break;
+    for (const Pose2& w : PathWaypoints(a.path.poses_map_robot, options.max_execution_m,
+                                        options.waypoint_tolerance_m, options.waypoint_spacing_m)) {
+      const Pose2 t = correction * w;
+      waypoints.push_back({t.translation(), std::nullopt});
     }
     // The plan's final heading (an exploration action faces its frontier).
-    if (!waypoints.empty() && along < options.max_execution_m) {
-      waypoints.back().yaw_rad = (correction * poses.back()).yaw;
+    if (!waypoints.empty() && a.path.LengthM() <= options.max_execution_m) {
+      waypoints.back().yaw_rad = (correction * a.path.poses_map_robot.back()).yaw;
     }
     const double distance_before = sim->distance_travelled_m();
     const double yaw_before = sim->true_pose().yaw;
     bool failed = false;
     try {
       sim->DrivePath(waypoints);
-    } catch (const InputError&) {
+    } catch (const InputError& e) {
       failed = true;  // the segment into a wall was refused; what was driven stays
+      record.execution_error = e.what();
     }
     Feed(sim->log(), &next, explorer);
+    record.driven_m = sim->distance_travelled_m() - distance_before;
     // An action that moved the robot neither along nor around is not worth
     // choosing again (the goal is where the robot already is).
-    const bool moved = sim->distance_travelled_m() - distance_before > 0.05 ||
+    const bool moved = record.driven_m > 0.05 ||
                        std::abs(NormalizeAngle(sim->true_pose().yaw - yaw_before)) > 0.05;
-    if (!moved) failed = true;
+    if (!moved) {
+      failed = true;
+      if (record.execution_error.empty()) record.execution_error = "the robot did not move";
+    }
+    if (options.on_decision) options.on_decision(record);
     if (failed) {
       explorer->ReportUnreachable(a.goal);
       if (++failures >= options.max_consecutive_failures) {

@@ -39,7 +39,8 @@ struct GroundTruthScore {
 };
 
 // The reachable free area of the world (flood fill from the start pose over
-// cells the robot disc fits in), computed once per world.
+// the true map's free cells, 4-connected; narrow gaps the robot cannot pass
+// count, so the fraction is conservative), computed once per world.
 class TruthScorer {
  public:
   explicit TruthScorer(const World& world);
@@ -64,6 +65,10 @@ struct DecisionRecord {
   double camera_entropy = 0.0;
   GroundTruthScore truth;
   Decision decision;
+  // What executing the choice did: metres driven, and why it stopped short
+  // (empty when the plan was followed to its end or nothing was chosen).
+  double driven_m = 0.0;
+  std::string execution_error;
 };
 
 struct LoopOptions {
@@ -74,8 +79,16 @@ struct LoopOptions {
   // half way lets a greedy strategy flip between two far goals.
   double max_execution_m = 1e9;
   int max_consecutive_failures = 20;
-  const std::atomic<bool>* stop = nullptr;                 // Ctrl-C
-  std::function<void(const DecisionRecord&)> on_decision;  // progress, CSV rows
+  // The simulated robot drives straight between waypoints that follow the
+  // plan this closely (a chord that cuts a corner can touch a wall the plan
+  // kept clear of), at most waypoint_spacing_m apart (the plan is moved by
+  // the estimate error at its start, so a heading error swings the far end
+  // of a long chord sideways: short chords fail late and leave progress).
+  double waypoint_tolerance_m = 0.02;
+  double waypoint_spacing_m = 1.0;
+  const std::atomic<bool>* stop = nullptr;  // Ctrl-C
+  // Called once per decision, after its choice was executed (progress, CSV rows).
+  std::function<void(const DecisionRecord&)> on_decision;
 };
 
 struct LoopResult {
@@ -86,6 +99,13 @@ struct LoopResult {
   double distance_m = 0.0;
   double time_s = 0.0;
 };
+
+// The poses of 'poses' (a planned path, its first max_length_m) that a robot
+// driving straight from one to the next follows within tolerance_m of every
+// path pose, at most max_spacing_m apart; the first pose (where the robot
+// is) is not included, the last one is.
+std::vector<Pose2> PathWaypoints(const std::vector<Pose2>& poses, double max_length_m,
+                                 double tolerance_m, double max_spacing_m);
 
 LoopResult RunExploration(const World& world, sim::Simulator* simulator, Explorer* explorer,
                           const LoopOptions& options);

@@ -61,7 +61,7 @@ int RunExplore(ExploreArgs args) {
                "camera_trace,camera_entropy,cameras_mapped,explored_fraction,explored_area_m2,"
                "map_error,pose_error_m,camera_median_error_m,camera_median_error_deg,"
                "candidates,chosen_kind,chosen_label,chosen_gain_nats,chosen_cost,"
-               "chosen_utility,decision_seconds,done,reason\n";
+               "chosen_utility,decision_seconds,done,reason,driven_m,execution_error\n";
   candidates << "decision,index,kind,label,goal_x,goal_y,length_m,cost,gain_nats,gain_rbpf,"
                 "gain_ekf,utility,chosen\n";
   ProgressBar progress("explore", args.loop.max_distance_m);
@@ -87,7 +87,7 @@ int RunExplore(ExploreArgs args) {
               << (c ? io::FormatFixed(c->cost, 3) : "") << ","
               << (c && c->gain ? io::FormatFixed(c->utility, 4) : "") << ","
               << io::FormatFixed(d.seconds, 4) << "," << (d.done ? 1 : 0) << "," << Csv(d.reason)
-              << "\n";
+              << "," << io::FormatFixed(r.driven_m, 3) << "," << Csv(r.execution_error) << "\n";
     decisions.flush();
     for (size_t i = 0; i < d.candidates.size(); ++i) {
       const exploration::CandidateAction& a = d.candidates[i];
@@ -181,6 +181,7 @@ int RunExplore(ExploreArgs args) {
       {"map_entropy", explorer.rbpf().MapEntropy()},
       {"trajectory_entropy", explorer.rbpf().TrajectoryEntropy()},
       {"camera_entropy", explorer.ekf().CameraMapUncertainty().entropy_nats},
+      {"detection_updates", explorer.detection_outcomes()},
       {"files",
        {{"map", (out / "map.yaml").string()},
         {"decisions", (out / "decisions.csv").string()},
@@ -232,6 +233,10 @@ void AddExploreCommand(CLI::App* app, CommandRunner* selected) {
       ->capture_default_str();
   ex->add_option("--laser-range", args->laser_range_m,
                  "override the world's laser range, m (Stachniss Sec. VI-D uses a short one)");
+  ex->add_option("--ekf-motion-alphas", o.corrected_motion_alphas,
+                 "noise of the camera EKF's motion input, the RBPF-corrected pose: the 4 alphas "
+                 "of the odometry model (Probabilistic Robotics Table 5.6) per increment")
+      ->capture_default_str();
   ex->add_option("--out", args->out, "output directory")->required();
 }
 

@@ -3,8 +3,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
+#include "exploration/explorer/exploration_loop.h"
 #include "frontends/io/world_file.h"
 #include "frontends/sim/simulator.h"
 #include "tests/support/test_support.h"
@@ -97,6 +99,56 @@ TEST(Explorer, InfoGainDecisionsAreTheSameForAnyThreadCount) {
   for (const CandidateAction& c : da.candidates) ++kinds[static_cast<int>(c.kind)];
   EXPECT_GE(kinds[static_cast<int>(ActionKind::kExploration)], 1);
   EXPECT_EQ(kinds[static_cast<int>(ActionKind::kOrigin)], 1);
+}
+
+// Distance from p to the polyline through 'line'.
+double DistanceToPolyline(const Eigen::Vector2d& p, const std::vector<Eigen::Vector2d>& line) {
+  double best = (p - line.front()).norm();
+  for (size_t k = 1; k < line.size(); ++k) {
+    const Eigen::Vector2d d = line[k] - line[k - 1];
+    const double t = std::clamp((p - line[k - 1]).dot(d) / d.squaredNorm(), 0.0, 1.0);
+    best = std::min(best, (p - line[k - 1] - t * d).norm());
+  }
+  return best;
+}
+
+TEST(PathWaypoints, FollowAnArcAndAStraightWithinTheTolerance) {
+  // A quarter circle of radius 2 m (poses every ~0.1 m), then 5 m straight.
+  std::vector<Pose2> path;
+  for (int k = 0; k <= 31; ++k) {
+    const double a = -M_PI / 2 + (M_PI / 2) * k / 31.0;
+    path.push_back({2.0 * std::cos(a), 2.0 + 2.0 * std::sin(a), a + M_PI / 2});
+  }
+  for (int k = 1; k <= 20; ++k) path.push_back({2.0 - 0.25 * k, 2.0, M_PI});
+  const double tol = 0.02;
+  const std::vector<Pose2> w = PathWaypoints(path, 1e9, tol, 1e9);
+  ASSERT_GE(w.size(), 2u);
+  EXPECT_EQ(w.back().translation(), path.back().translation());
+  std::vector<Eigen::Vector2d> line{path.front().translation()};
+  for (const Pose2& p : w) line.push_back(p.translation());
+  for (const Pose2& p : path) EXPECT_LE(DistanceToPolyline(p.translation(), line), tol + 1e-12);
+  // The straight part is one chord; the arc needs several (a chord of a
+  // 2 m arc deviating <= 2 cm spans <= 0.57 m, so >= 6 of them).
+  EXPECT_GE(w.size(), 7u);
+  EXPECT_LE(w.size(), 14u);
+  // A plan cut after 1.5 m ends at the pose where 1.5 m is reached.
+  const std::vector<Pose2> cut = PathWaypoints(path, 1.5, tol, 1e9);
+  ASSERT_FALSE(cut.empty());
+  double len = 0.0;
+  size_t k = 1;
+  for (; k < path.size() && len < 1.5; ++k) {
+    len += (path[k].translation() - path[k - 1].translation()).norm();
+  }
+  EXPECT_EQ(cut.back().translation(), path[k - 1].translation());
+  EXPECT_TRUE(PathWaypoints({path.front()}, 1e9, tol, 1e9).empty());
+  // With chords of at most 1 m the 5 m straight takes 5.
+  const std::vector<Pose2> spaced = PathWaypoints(path, 1e9, tol, 1.0);
+  EXPECT_EQ(spaced.size(), w.size() + 4);
+  Eigen::Vector2d at = path.front().translation();
+  for (const Pose2& p : spaced) {
+    EXPECT_LE((p.translation() - at).norm(), 1.0 + 1e-12);
+    at = p.translation();
+  }
 }
 
 }  // namespace
