@@ -64,9 +64,14 @@ bool RbpfOptions::IsValid(std::string* why) const {
 }
 
 RbpfMapper::RbpfMapper(const RbpfOptions& options, uint64_t seed)
-    : options_(options), matcher_(options.matcher), motion_(options.motion_alphas), rng_(seed) {
+    : options_(options),
+      matcher_(options.matcher),
+      motion_(options.motion_alphas),
+      rng_(seed),
+      unobserved_(std::make_shared<UnobservedMemory>()) {
   std::string why;
   if (!options_.IsValid(&why)) throw InputError("RBPF options: " + why);
+  unobserved_->cell_m = options_.unknown_coverage_cell_m;
 }
 
 void RbpfMapper::Initialize(const LaserScan& scan) {
@@ -198,16 +203,26 @@ UpdateReport RbpfMapper::AddScan(const LaserScan& scan) {
   // worth (LearnedInformationPerArea): the best particle's information gain
   // against the unknown area its beams covered before the update.
   last_odometry_ = odom_to;
+  // Unknown cells the predicted beams reached but the real scan left
+  // unknown are remembered (UnobservedMemory) and count less next time.
   const int best = BestParticleIndex();
+  std::vector<Eigen::Vector2d> reached;
   const double area_before =
       predicting_ ? 0.0
                   : PredictedUnknownArea(particles_[best].map, scan,
-                                         particles_[best].pose * scan.pose_robot_laser());
+                                         particles_[best].pose * scan.pose_robot_laser(), &reached);
   const double information_before = particles_[best].map.Information();
   IntegrateScanIntoMaps(scan, scan.time_s);
   if (area_before > 0.0) {
     learned_area_m2_ += area_before;
     learned_information_ += particles_[best].map.Information() - information_before;
+  }
+  if (!predicting_ && !reached.empty()) {
+    if (unobserved_.use_count() > 1) unobserved_ = std::make_shared<UnobservedMemory>(*unobserved_);
+    const grid::OccupancyGrid& map = particles_[BestParticleIndex()].map;
+    for (const Eigen::Vector2d& p : reached) {
+      if (!map.IsKnown(map.WorldToCell(p))) unobserved_->AddMiss(p);
+    }
   }
   report.updated = true;
   return report;
@@ -352,6 +367,22 @@ double RbpfMapper::TrajectoryEntropy() const {
 
 std::unique_ptr<Belief> RbpfMapper::Clone() const { return std::make_unique<RbpfMapper>(*this); }
 
+int64_t UnobservedMemory::Key(const Eigen::Vector2d& p) const {
+  const int64_t x = static_cast<int64_t>(std::floor(p.x() / cell_m));
+  const int64_t y = static_cast<int64_t>(std::floor(p.y() / cell_m));
+  return (x << 32) ^ (y & 0xffffffffLL);
+}
+
+double UnobservedMemory::Weight(const Eigen::Vector2d& p) const {
+  const auto it = misses.find(Key(p));
+  return it == misses.end() ? 1.0 : 1.0 / (1.0 + static_cast<double>(it->second));
+}
+
+void UnobservedMemory::AddMiss(const Eigen::Vector2d& p) {
+  uint16_t& m = misses[Key(p)];
+  if (m < 64) ++m;
+}
+
 namespace {
 
 // Counts the unknown area predicted beams cover (Stachniss et al. 2005, Sec.
@@ -360,8 +391,14 @@ namespace {
 // coarse bitmap over a box, so overlapping beams of one path count once.
 class UnknownAreaCounter {
  public:
-  UnknownAreaCounter(const Eigen::Vector2d& min, const Eigen::Vector2d& max, double cell_m)
-      : min_(min), cell_m_(cell_m) {
+  // 'memory' (may be null) weighs each coarse cell by how often real scans
+  // were predicted to reach it and left it unknown (UnobservedMemory);
+  // 'first_marks' (may be null) receives the first fine cell marked in each
+  // coarse cell.
+  UnknownAreaCounter(const Eigen::Vector2d& min, const Eigen::Vector2d& max, double cell_m,
+                     const UnobservedMemory* memory = nullptr,
+                     std::vector<Eigen::Vector2d>* first_marks = nullptr)
+      : min_(min), cell_m_(cell_m), memory_(memory), first_marks_(first_marks) {
     w_ = std::max(1, static_cast<int>(std::ceil((max.x() - min.x()) / cell_m)));
     h_ = std::max(1, static_cast<int>(std::ceil((max.y() - min.y()) / cell_m)));
     marks_.assign(static_cast<size_t>(w_) * static_cast<size_t>(h_), 0);
@@ -371,17 +408,21 @@ class UnknownAreaCounter {
     const int y = static_cast<int>(std::floor((p.y() - min_.y()) / cell_m_));
     if (x < 0 || y < 0 || x >= w_ || y >= h_) return;
     uint8_t& m = marks_[static_cast<size_t>(y) * static_cast<size_t>(w_) + static_cast<size_t>(x)];
-    count_ += m == 0;
+    if (m != 0) return;
     m = 1;
+    weighted_count_ += memory_ != nullptr ? memory_->Weight(p) : 1.0;
+    if (first_marks_ != nullptr) first_marks_->push_back(p);
   }
-  double AreaM2() const { return static_cast<double>(count_) * cell_m_ * cell_m_; }
+  double AreaM2() const { return weighted_count_ * cell_m_ * cell_m_; }
 
  private:
   Eigen::Vector2d min_;
   double cell_m_;
+  const UnobservedMemory* memory_;
+  std::vector<Eigen::Vector2d>* first_marks_;
   int w_ = 1, h_ = 1;
   std::vector<uint8_t> marks_;
-  size_t count_ = 0;
+  double weighted_count_ = 0.0;
 };
 
 // Casts one predicted beam in 'map' (Stachniss et al. 2005, Eq. 20): the
@@ -428,11 +469,12 @@ double RbpfMapper::LearnedInformationPerArea() const {
 }
 
 double RbpfMapper::PredictedUnknownArea(const grid::OccupancyGrid& map, const LaserScan& scan,
-                                        const Pose2& pose_map_laser) const {
+                                        const Pose2& pose_map_laser,
+                                        std::vector<Eigen::Vector2d>* first_marks) const {
   const double range = std::min(scan.max_range_m, options_.grid.max_integration_range_m);
   const Eigen::Vector2d o = pose_map_laser.translation();
-  UnknownAreaCounter counter(o.array() - range, o.array() + range,
-                             options_.unknown_coverage_cell_m);
+  UnknownAreaCounter counter(o.array() - range, o.array() + range, options_.unknown_coverage_cell_m,
+                             unobserved_.get(), first_marks);
   const size_t stride = static_cast<size_t>(std::max(1, options_.prediction_beam_step));
   for (size_t b = 0; b < scan.ranges_m.size(); b += stride) {
     CastPredictedBeam(map, o, pose_map_laser.yaw + scan.BeamAngle(b), range, &counter);
@@ -527,7 +569,7 @@ void RbpfMapper::PredictWithWeights(const PlannedPath& path, Rng& rng) {
     hi = hi.cwiseMax(p);
   }
   UnknownAreaCounter counter(lo.array() - range - 1.0, hi.array() + range + 1.0,
-                             options_.unknown_coverage_cell_m);
+                             options_.unknown_coverage_cell_m, unobserved_.get());
   const size_t stride = static_cast<size_t>(std::max(1, options_.prediction_beam_step));
   // Accuracy of a match (the matcher's basin; Grisetti's proposal is much
   // tighter, so this is conservative) and the scale that undoes the
@@ -628,7 +670,7 @@ void RbpfMapper::PredictWithFullUpdates(const PlannedPath& path, Rng& rng) {
     const Pose2 laser = source_start * rel * robot_laser;
     UnknownAreaCounter counter(laser.translation().array() - range,
                                laser.translation().array() + range,
-                               options_.unknown_coverage_cell_m);
+                               options_.unknown_coverage_cell_m, unobserved_.get());
     for (size_t b = 0; b < scan.ranges_m.size(); ++b) {
       const double r = CastPredictedBeam(source_map, laser.translation(),
                                          laser.yaw + scan.BeamAngle(b), range, &counter);

@@ -35,8 +35,10 @@
 #define SIGHTLINE_ESTIMATION_RBPF_RBPF_H_
 
 #include <array>
+#include <cstdint>
 #include <memory>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 #include "estimation/belief/belief.h"
@@ -99,6 +101,22 @@ struct RbpfOptions {
   int threads = 0;                       // <= 0: all cores
 
   bool IsValid(std::string* why) const;
+};
+
+// Where real scans failed to observe unknown space that predicted beams
+// reach: per coarse cell (RbpfOptions::unknown_coverage_cell_m), how many
+// real updates were predicted to cover it and left it unknown. Predicted
+// beams weigh such a cell by 1 / (1 + misses): space next to mapped corridors that
+// stays unknown (beyond the laser's returns, behind unmapped clutter, too
+// thin to hit) is not worth a trip as much as a frontier nobody looked at
+// yet. Without it, place revisits through mapped corridors were predicted
+// 12x the map information they brought (hospital, infogain, seed 1).
+struct UnobservedMemory {
+  double cell_m = 0.2;
+  std::unordered_map<int64_t, uint16_t> misses;
+  int64_t Key(const Eigen::Vector2d& p) const;
+  double Weight(const Eigen::Vector2d& p) const;  // 1 / (1 + misses)
+  void AddMiss(const Eigen::Vector2d& p);
 };
 
 // One pose of one particle's trajectory; particles share their common past.
@@ -171,8 +189,12 @@ class RbpfMapper : public Belief {
   double LearnedInformationPerArea() const;
   // The unknown area the beams of 'scan' cover from 'pose_map_laser' in
   // 'map', as predicted beams count it (every prediction_beam_step-th beam).
+  // Cells weighted by UnobservedMemory; 'first_marks' (optional) receives a
+  // point of each coarse cell counted.
   double PredictedUnknownArea(const grid::OccupancyGrid& map, const LaserScan& scan,
-                              const Pose2& pose_map_laser) const;
+                              const Pose2& pose_map_laser,
+                              std::vector<Eigen::Vector2d>* first_marks = nullptr) const;
+  const UnobservedMemory& unobserved_memory() const { return *unobserved_; }
 
  private:
   void PredictWithWeights(const PlannedPath& path, Rng& rng);
@@ -197,7 +219,8 @@ class RbpfMapper : public Belief {
   // LearnedInformationPerArea: sums over the real updates.
   double learned_information_ = 0.0;
   double learned_area_m2_ = 0.0;
-  bool predicting_ = false;  // inside PredictWithFullUpdates
+  bool predicting_ = false;                       // inside PredictWithFullUpdates
+  std::shared_ptr<UnobservedMemory> unobserved_;  // copy on write (clones share it)
 };
 
 }  // namespace sightline::rbpf

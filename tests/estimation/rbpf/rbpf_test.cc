@@ -227,5 +227,44 @@ TEST(RbpfMapper, PredictedScansIntoUnknownSpaceCountTheUnknownArea) {
   }
 }
 
+TEST(UnobservedMemory, WeighsACellByItsMisses) {
+  UnobservedMemory m;
+  m.cell_m = 0.2;
+  const Eigen::Vector2d a(-0.05, 3.1), same(-0.15, 3.15), other(0.05, 3.1), below(-0.05, -3.1);
+  EXPECT_EQ(m.Key(a), m.Key(same));
+  EXPECT_NE(m.Key(a), m.Key(other));  // x = -0.05 and 0.05 lie in different cells
+  EXPECT_NE(m.Key(a), m.Key(below));  // negative y does not alias positive y
+  EXPECT_EQ(m.Weight(a), 1.0);
+  m.AddMiss(a);
+  m.AddMiss(same);
+  EXPECT_DOUBLE_EQ(m.Weight(a), 1.0 / 3.0);
+  EXPECT_EQ(m.Weight(other), 1.0);
+  EXPECT_EQ(m.Weight(below), 1.0);
+}
+
+// Real updates remember where predicted beams reached unknown space that the
+// real scan left unknown; a clone shares the memory without changing it.
+TEST(RbpfMapper, RealScansRememberUnknownSpaceTheyDidNotObserve) {
+  const RunLog log = LoopRun(13);
+  RbpfMapper mapper(SmallFilter(6), 3);
+  for (size_t i = 0; i < 60 && i < log.scans.size(); ++i) mapper.AddScan(log.scans[i]);
+  const UnobservedMemory& memory = mapper.unobserved_memory();
+  ASSERT_FALSE(memory.misses.empty());
+  int repeated = 0;
+  for (const auto& [key, misses] : memory.misses) {
+    EXPECT_GE(misses, 1);
+    repeated += misses >= 2 ? 1 : 0;
+  }
+  EXPECT_GT(repeated, 0);  // the same unseen space, looked at from several poses
+  std::unique_ptr<Belief> clone = mapper.Clone();
+  const size_t before = memory.misses.size();
+  PlannedPath turn;
+  const Pose2 here = mapper.particles()[mapper.BestParticleIndex()].pose;
+  for (int k = 0; k <= 12; ++k) turn.poses_map_robot.push_back(here * Pose2(0, 0, k * M_PI / 12));
+  Rng rng(4);
+  clone->IntegratePredictedObservations(turn, rng);
+  EXPECT_EQ(mapper.unobserved_memory().misses.size(), before);
+}
+
 }  // namespace
 }  // namespace sightline::rbpf
