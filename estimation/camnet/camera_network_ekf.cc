@@ -418,6 +418,7 @@ UpdateReport CameraNetworkEkf::Update(const std::string& camera_id,
         report.outcome = DetectionOutcome::kGated;
         report.message = "the target is behind the estimated camera";
         ++num_gated_;
+        ++mapped.gated;
         return report;
       }
       break;  // keep the last good iterate
@@ -444,6 +445,7 @@ UpdateReport CameraNetworkEkf::Update(const std::string& camera_id,
                          " outside the chi-square(" + std::to_string(dim) + ") gate " +
                          std::to_string(config.gate_threshold[used_tags.size()]);
         ++num_gated_;
+        ++mapped.gated;
         return report;
       }
     }
@@ -932,14 +934,22 @@ void CameraNetworkEkf::IntegratePredictedObservations(const PlannedPath& path, R
           continue;
         }
         const int dim = static_cast<int>(h.size());
+        // Expected information: a detection is fused with the probability
+        // that the real filter accepts this camera's detections (its gate
+        // record, Laplace's rule), i.e. with the variance divided by it.
+        const double accepted =
+            options.predicted_acceptance_from_gate_record
+                ? (mapped.detections + 1.0) / (mapped.detections + mapped.gated + 2.0)
+                : 1.0;
+        const double fused_variance = variance / accepted;
         Eigen::MatrixXd h_full = Eigen::MatrixXd::Zero(dim, state_dim());
         h_full.leftCols<kRobotDim>() = h_robot;
         h_full.middleCols(mapped.offset, kCameraDim) = h_camera;
         const Eigen::MatrixXd pht = covariance_ * h_full.transpose();
         Eigen::MatrixXd s = h_full * pht;
-        s.diagonal().array() += variance;
+        s.diagonal().array() += fused_variance;
         const Eigen::MatrixXd gain = s.llt().solve(pht.transpose()).transpose();
-        JosephUpdate(h_full, gain, variance);
+        JosephUpdate(h_full, gain, fused_variance);
       }
     }
   }

@@ -165,6 +165,13 @@ struct CameraNetworkEkfOptions {
   double predicted_view_angle_margin_rad = 0.0;
   double predicted_image_margin_px = 0.0;
   double predicted_tag_size_factor = 1.0;
+  // Predicted detections may count with the probability that the real
+  // filter accepts the camera's detections (its record of updates and gate
+  // rejections, Laplace's rule), as the expected information of a detection
+  // that is fused or gated. Exploration turns it on: in the hospital
+  // (infogain, seed 1) 64 % of the real detections were gated and camera
+  // revisits brought a quarter of the information predicted for them.
+  bool predicted_acceptance_from_gate_record = false;
   double max_view_angle_rad = 75.0 * M_PI / 180.0;
   double min_tag_size_px = 12.0;
 
@@ -316,6 +323,7 @@ class CameraNetworkEkf : public Belief {
     int offset = 0;  // into the state
     Pose3 pose_map_camera = Pose3::Identity();
     int detections = 0;
+    int gated = 0;  // detections the innovation gate rejected
   };
   // The stacked corner measurement of some tags of one camera.
   struct Measurement {

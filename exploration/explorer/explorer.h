@@ -47,6 +47,7 @@ inline camnet::CameraNetworkEkfOptions ExplorationEkfOptions() {
   o.predicted_view_angle_margin_rad = 10.0 * M_PI / 180.0;
   o.predicted_image_margin_px = 20.0;
   o.predicted_tag_size_factor = 1.5;
+  o.predicted_acceptance_from_gate_record = true;
   return o;
 }
 
@@ -74,6 +75,11 @@ struct ExplorerOptions {
   StrategyOptions strategy;
   std::string strategy_name = "infogain";
   double unreachable_radius_m = 1.0;  // goals within this of a failed one are not offered
+  // When the robot's own planning cell is lethal, or the cost field from it
+  // reaches fewer than min_cells_reached cells, plan with this radius
+  // instead (the bare robot, without the costmap's margin; 0: never).
+  double recovery_robot_radius_m = 0.0;
+  int min_cells_reached = 100;
   // The EKF's motion input: the wheel odometry, or the RBPF's corrected
   // pose (best particle at its last update plus the odometry since; what
   // `sightline calibrate --trajectory` does offline) with its own, much
@@ -86,7 +92,7 @@ struct ExplorerOptions {
 };
 
 // The filters' sensor models and the costmap's robot radius (plus a 5 cm
-// margin) from a world's description.
+// margin; the bare radius for recovery) from a world's description.
 void ConfigureForWorld(const World& world, ExplorerOptions* options);
 // The world's cameras as the network EKF knows them (ids, intrinsics,
 // detection range; their poses are what it estimates).

@@ -370,14 +370,25 @@ TEST(CameraNetworkEkfTest, OdometryGrowsTheRobotCovarianceAndCarriesTheCrossTerm
 }
 
 // The gain of predicted detections along a straight path from 5 m behind the
-// first view (after driving there on odometry alone) back to 'goal'.
-double PredictedGainTowards(const CameraNetworkEkfOptions& options, const Eigen::Vector2d& goal) {
+// first view (after driving there on odometry alone) back to 'goal'; with
+// 'gated' > 0 the camera first rejects that many detections (corners 40 px
+// off) at its first view.
+double PredictedGainTowards(const CameraNetworkEkfOptions& options, const Eigen::Vector2d& goal,
+                            int gated = 0) {
   Scene scene;
   CameraNetworkEkf ekf(options, scene.target, {{"wall", scene.k, 8.0}}, kFirstView);
   Rng rng(3);
   EXPECT_EQ(ekf.Update("wall", Observe(scene.target, scene.k, scene.camera, kFirstView, &rng, 0.5))
                 .outcome,
             DetectionOutcome::kInitialized);
+  for (int i = 0; i < gated; ++i) {
+    std::vector<TagObservation> off =
+        Observe(scene.target, scene.k, scene.camera, kFirstView, &rng, 0.5);
+    for (TagObservation& t : off) {
+      for (Eigen::Vector2d& c : t.corners_px) c.x() += 40.0;
+    }
+    EXPECT_EQ(ekf.Update("wall", off).outcome, DetectionOutcome::kGated);
+  }
   Pose2 odom = kFirstView;
   for (int i = 0; i < 100; ++i) {
     const Pose2 next = odom * Pose2(-0.05, 0.0, 0.0);
@@ -415,6 +426,24 @@ TEST(CameraNetworkEkfTest, PredictedVisibilityMarginsOnlyRemoveDetections) {
   CameraNetworkEkfOptions bad = scene.options;
   bad.predicted_tag_size_factor = 0.5;
   EXPECT_FALSE(bad.IsValid(nullptr));
+}
+
+// With the gate record on, a camera that rejected most of its detections is
+// predicted to give less: each predicted detection counts with the
+// probability the filter accepts one (Laplace's rule on its record).
+TEST(CameraNetworkEkfTest, PredictedGainFollowsTheCamerasGateRecord) {
+  Scene scene;
+  CameraNetworkEkfOptions record = scene.options;
+  record.predicted_acceptance_from_gate_record = true;
+  const double plain = PredictedGainTowards(scene.options, {0.5, 0.0}, 6);
+  const double trusted = PredictedGainTowards(record, {0.5, 0.0}, 0);
+  const double distrusted = PredictedGainTowards(record, {0.5, 0.0}, 6);
+  EXPECT_GT(distrusted, 0.0);
+  // 1 update, 0 gated: acceptance 2/3; 1 update, 6 gated: 2/9.
+  EXPECT_LT(trusted, plain);
+  EXPECT_LT(distrusted, 0.9 * trusted);
+  // The record is not used without the option.
+  EXPECT_DOUBLE_EQ(plain, PredictedGainTowards(scene.options, {0.5, 0.0}, 0));
 }
 
 TEST(CameraNetworkEkfTest, BeliefPredictsGainOnlyWherePathsCrossACameraView) {
