@@ -20,6 +20,7 @@ void ConfigureForWorld(const World& world, ExplorerOptions* o) {
   o->ekf.pixel_noise_stddev_px = world.pixel_noise_stddev_px;
   o->ekf.odometry_noise = world.odometry_noise;
   o->costmap.robot_radius_m = world.robot_radius_m + 0.05;
+  o->recovery_robot_radius_m = world.robot_radius_m;
 }
 
 std::vector<camnet::NetworkCamera> NetworkCamerasOf(const World& world) {
@@ -127,9 +128,28 @@ Decision Explorer::Decide() {
   }
   std::unique_ptr<planning::CostMap> costmap;
   std::unique_ptr<planning::CostField> field;
+  std::string planning_note;
   try {
     costmap = std::make_unique<planning::CostMap>(map, options_.costmap);
     field = std::make_unique<planning::CostField>(*costmap, state.robot.translation());
+    // The robot may stand inside the inflation margin (the map grew a wall
+    // next to it, or the estimate moved): planned with the margin, it would
+    // be boxed in. Then plan with the bare robot radius, so the first leg
+    // takes it out (move_base's recovery does the same by clearing).
+    const double bare = options_.recovery_robot_radius_m;
+    if (bare > 0.0 && bare < options_.costmap.robot_radius_m &&
+        (!costmap->Traversable(costmap->WorldToCell(state.robot.translation())) ||
+         field->cells_reached() < options_.min_cells_reached)) {
+      planning::CostMapOptions o = options_.costmap;
+      o.robot_radius_m = bare;
+      auto c = std::make_unique<planning::CostMap>(map, o);
+      auto f = std::make_unique<planning::CostField>(*c, state.robot.translation());
+      if (f->cells_reached() > field->cells_reached()) {
+        costmap = std::move(c);
+        field = std::move(f);
+        planning_note = " (planned with the bare robot radius: the robot stood inside the margin)";
+      }
+    }
   } catch (const InputError& e) {
     decision.done = true;
     decision.reason = std::string("cannot plan on the map: ") + e.what();
@@ -146,6 +166,7 @@ Decision Explorer::Decide() {
   ctx.ekf = &ekf_;
   ctx.rng = rng_.Fork(static_cast<uint64_t>(decisions_));
   decision = strategy_->Decide(ctx);
+  decision.reason += planning_note;
   decision.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return decision;
 }

@@ -109,34 +109,62 @@ class InfoGainStrategy final : public Strategy {
   explicit InfoGainStrategy(const StrategyOptions& o) : options_(o) {}
   std::string Name() const override { return "infogain"; }
   Decision Decide(DecisionContext& ctx) override {
-    const bool unknown_left = HasKind(ctx.candidates, ActionKind::kExploration);
-    if (!unknown_left) {
-      // Sec. V: with the map complete, only the pose uncertainty can still
-      // improve; those actions compete, and a bounded number of them run.
-      if (final_actions_ >= options_.max_final_actions) {
-        return Done(ctx, "no reachable unknown area left; " + std::to_string(final_actions_) +
-                             " relocalization actions done");
-      }
-    }
     if (ctx.candidates.empty()) return Done(ctx, "no reachable action");
+    if (!HasKind(ctx.candidates, ActionKind::kExploration) &&
+        final_actions_ >= options_.max_final_actions) {
+      return Done(ctx, "no reachable unknown area left; " + std::to_string(final_actions_) +
+                           " relocalization actions done");
+    }
     EvaluateCandidates(ctx, options_, &ctx.candidates);
-    int best = 0;
-    for (size_t i = 1; i < ctx.candidates.size(); ++i) {
-      if (ctx.candidates[i].utility > ctx.candidates[static_cast<size_t>(best)].utility) {
-        best = static_cast<int>(i);
+    const std::vector<CandidateAction>& c = ctx.candidates;
+    // The best action overall, and the best exploration action that expects
+    // to learn something (a frontier whose unknown cells the predicted scans
+    // do not reach is no reachable unknown area: Sec. V's termination).
+    int best = -1, best_exploration = -1, best_final = -1;
+    for (size_t i = 0; i < c.size(); ++i) {
+      const int k = static_cast<int>(i);
+      const auto better = [&](int other) {
+        return other < 0 || c[i].utility > c[static_cast<size_t>(other)].utility;
+      };
+      if (better(best)) best = k;
+      if (c[i].kind == ActionKind::kExploration) {
+        if (c[i].gain->total_nats >= options_.min_exploration_gain_nats &&
+            better(best_exploration)) {
+          best_exploration = k;
+        }
+      } else if (better(best_final)) {
+        best_final = k;
       }
     }
-    const CandidateAction& a = ctx.candidates[static_cast<size_t>(best)];
-    if (!unknown_left) {
-      if (a.utility <= 0.0) {
-        return Done(ctx,
-                    "no reachable unknown area left and no action improves the pose "
-                    "uncertainty (best expected utility " +
-                        std::to_string(a.utility) + ")");
+    if (best_exploration >= 0) {
+      if (c[static_cast<size_t>(best)].utility > 0.0) {
+        return Choose(ctx, best, "highest expected utility");
       }
-      ++final_actions_;
+      // Nothing is worth its cost at this alpha, but unknown area is left:
+      // Stachniss et al. lower the weight of the cost to trigger exploration
+      // (Sec. V, below Eq. 21); as alpha -> 0 only exploration actions keep
+      // a gain, so the best of them by expected utility.
+      return Choose(ctx, best_exploration,
+                    "no action worth its cost (best expected utility " +
+                        std::to_string(c[static_cast<size_t>(best)].utility) +
+                        "); unknown area left: the best exploration action");
     }
-    return Choose(ctx, best, "highest expected utility");
+    // Sec. V: with the map complete only the pose uncertainty can still
+    // improve; those actions compete, and a bounded number of them run.
+    if (final_actions_ >= options_.max_final_actions) {
+      return Done(ctx, "no reachable unknown area left; " + std::to_string(final_actions_) +
+                           " relocalization actions done");
+    }
+    if (best_final < 0 || c[static_cast<size_t>(best_final)].utility <= 0.0) {
+      return Done(
+          ctx,
+          "no reachable unknown area left and no action improves the pose uncertainty "
+          "(best expected utility " +
+              std::to_string(best_final < 0 ? 0.0 : c[static_cast<size_t>(best_final)].utility) +
+              ")");
+    }
+    ++final_actions_;
+    return Choose(ctx, best_final, "no reachable unknown area left: highest expected utility");
   }
 
  private:

@@ -3,10 +3,12 @@
 // says exploration is done.
 //  - infogain: E[U(a)] = E[I(a)] - alpha * cost(a), argmax (Stachniss et al.
 //    2005, Eq. 21-22), E[I] summed over both filters through the Belief
-//    interface (information_gain.h). Termination (their Sec. V): once no
-//    reachable unknown area is left, only pose-improving actions compete,
-//    and exploration ends when none has a positive expected utility (or
-//    after max_final_actions of them).
+//    interface (information_gain.h). While reachable unknown area is left
+//    (an exploration action, optionally one expecting at least
+//    min_exploration_gain_nats) and no action has a positive utility, the best exploration action
+//    (the cost weight lowered to trigger exploration, their Sec. V). Termination (Sec. V): once no
+//    reachable unknown area is left, only pose-improving actions compete, and exploration ends when
+//    none has a positive expected utility (or after max_final_actions of them).
 //  - nearest-frontier: the cheapest exploration action (Yamauchi 1997).
 //  - dfs: the most recently discovered frontier (depth first; Meger et al.
 //    2008's depth-first baseline on a grid map).
@@ -19,6 +21,7 @@
 #ifndef SIGHTLINE_EXPLORATION_EXPLORER_STRATEGIES_H_
 #define SIGHTLINE_EXPLORATION_EXPLORER_STRATEGIES_H_
 
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -35,6 +38,12 @@ struct StrategyOptions {
   int gain_samples = 1;
   int threads = 0;  // candidate evaluation; <= 0: all cores
   int max_final_actions = 3;
+  // infogain: an exploration action counts as reachable unknown area when
+  // it expects at least this much information (nats). Default: every
+  // reachable frontier does (Sec. V); one whose unknown cells cannot be seen
+  // is dropped once the robot stood at its goal without moving (the loop
+  // reports it unreachable).
+  double min_exploration_gain_nats = -std::numeric_limits<double>::infinity();
   double frontier_match_m = 1.5;  // a frontier keeps its discovery order within this
 };
 
