@@ -223,7 +223,7 @@ LoopResult RunExploration(const World& world, sim::Simulator* sim, Explorer* exp
     const Decision& d = record.decision;
     if (d.done) {
       if (options.on_decision) options.on_decision(record);
-      result.finished = true;
+      result.finished = !d.stuck;
       result.stop_reason = d.reason;
       break;
     }

@@ -165,8 +165,20 @@ Decision Explorer::Decide() {
   ctx.beliefs = {&rbpf_, &ekf_};
   ctx.ekf = &ekf_;
   ctx.rng = rng_.Fork(static_cast<uint64_t>(decisions_));
+  // No action at all, not even back to the start (offered whenever it is
+  // reachable and not where the robot is): the robot is boxed in.
+  const bool boxed_in =
+      ctx.candidates.empty() && (state.robot.translation() - start_.translation()).norm() >=
+                                    options_.candidates.min_goal_distance_m;
   decision = strategy_->Decide(ctx);
   decision.reason += planning_note;
+  if (decision.done && boxed_in) {
+    decision.stuck = true;
+    decision.reason =
+        "boxed in: no action reachable from the robot, not even the start (the cost "
+        "field reaches " +
+        std::to_string(field->cells_reached()) + " planning cells)" + planning_note;
+  }
   decision.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return decision;
 }

@@ -49,6 +49,10 @@ struct StrategyOptions {
 
 struct Decision {
   bool done = false;
+  // Done because the robot is boxed in (no action reachable from where it
+  // stands, even planned with the bare robot radius), not because the
+  // strategy finished.
+  bool stuck = false;
   std::string reason;  // why this action, or why exploration ended
   std::vector<CandidateAction> candidates;
   int chosen = -1;  // index into candidates
