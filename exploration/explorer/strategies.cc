@@ -137,8 +137,20 @@ class InfoGainStrategy final : public Strategy {
       }
     }
     if (best_exploration >= 0) {
-      if (c[static_cast<size_t>(best)].utility > 0.0) {
+      const bool revisits_left = consecutive_revisits_ < options_.max_consecutive_revisits;
+      if (c[static_cast<size_t>(best)].utility > 0.0 &&
+          (c[static_cast<size_t>(best)].kind == ActionKind::kExploration || revisits_left)) {
+        consecutive_revisits_ = c[static_cast<size_t>(best)].kind == ActionKind::kExploration
+                                    ? 0
+                                    : consecutive_revisits_ + 1;
         return Choose(ctx, best, "highest expected utility");
+      }
+      consecutive_revisits_ = 0;
+      if (!revisits_left && c[static_cast<size_t>(best)].utility > 0.0) {
+        return Choose(ctx, best_exploration,
+                      std::to_string(options_.max_consecutive_revisits) +
+                          " relocalization actions in a row while unknown area is left: the best "
+                          "exploration action");
       }
       // Nothing is worth its cost at this alpha, but unknown area is left:
       // Stachniss et al. lower the weight of the cost to trigger exploration
@@ -170,6 +182,7 @@ class InfoGainStrategy final : public Strategy {
  private:
   StrategyOptions options_;
   int final_actions_ = 0;
+  int consecutive_revisits_ = 0;  // non-exploration choices since the last exploration one
 };
 
 class NearestFrontierStrategy final : public Strategy {

@@ -6,7 +6,8 @@
 //    interface (information_gain.h). While reachable unknown area is left
 //    (an exploration action, optionally one expecting at least
 //    min_exploration_gain_nats) and no action has a positive utility, the best exploration action
-//    (the cost weight lowered to trigger exploration, their Sec. V). Termination (Sec. V): once no
+//    (the cost weight lowered to trigger exploration, their Sec. V), and so after
+//    max_consecutive_revisits non-exploration actions in a row. Termination (Sec. V): once no
 //    reachable unknown area is left, only pose-improving actions compete, and exploration ends when
 //    none has a positive expected utility (or after max_final_actions of them).
 //  - nearest-frontier: the cheapest exploration action (Yamauchi 1997).
@@ -38,6 +39,12 @@ struct StrategyOptions {
   int gain_samples = 1;
   int threads = 0;  // candidate evaluation; <= 0: all cores
   int max_final_actions = 3;
+  // infogain: while unknown area is left, at most this many non-exploration
+  // actions in a row; then the best exploration action. Predicted
+  // relocalization gains need not come true (a filter that lost track
+  // predicts a gain for every revisit): hospital, seed 2, the robot drove
+  // 1000 m of 8 m place revisits after its RBPF diverged.
+  int max_consecutive_revisits = 3;
   // infogain: an exploration action counts as reachable unknown area when
   // it expects at least this much information (nats). Default: every
   // reachable frontier does (Sec. V); one whose unknown cells cannot be seen
