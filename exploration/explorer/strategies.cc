@@ -117,9 +117,9 @@ class InfoGainStrategy final : public Strategy {
     }
     EvaluateCandidates(ctx, options_, &ctx.candidates);
     const std::vector<CandidateAction>& c = ctx.candidates;
-    // The best action overall, and the best exploration action that expects
-    // to learn something (a frontier whose unknown cells the predicted scans
-    // do not reach is no reachable unknown area: Sec. V's termination).
+    // The best action overall, the best exploration action (reachable
+    // unknown area, Sec. V; optionally only one expecting at least
+    // min_exploration_gain_nats) and the best of the others.
     int best = -1, best_exploration = -1, best_final = -1;
     for (size_t i = 0; i < c.size(); ++i) {
       const int k = static_cast<int>(i);
@@ -137,29 +137,27 @@ class InfoGainStrategy final : public Strategy {
       }
     }
     if (best_exploration >= 0) {
-      const bool revisits_left = consecutive_revisits_ < options_.max_consecutive_revisits;
-      if (c[static_cast<size_t>(best)].utility > 0.0 &&
-          (c[static_cast<size_t>(best)].kind == ActionKind::kExploration || revisits_left)) {
-        consecutive_revisits_ = c[static_cast<size_t>(best)].kind == ActionKind::kExploration
-                                    ? 0
-                                    : consecutive_revisits_ + 1;
+      const CandidateAction& b = c[static_cast<size_t>(best)];
+      const bool worth_it = b.utility > 0.0;
+      const bool relocalization = b.kind != ActionKind::kExploration;
+      if (worth_it &&
+          (!relocalization || consecutive_revisits_ < options_.max_consecutive_revisits)) {
+        consecutive_revisits_ = relocalization ? consecutive_revisits_ + 1 : 0;
         return Choose(ctx, best, "highest expected utility");
       }
       consecutive_revisits_ = 0;
-      if (!revisits_left && c[static_cast<size_t>(best)].utility > 0.0) {
-        return Choose(ctx, best_exploration,
-                      std::to_string(options_.max_consecutive_revisits) +
-                          " relocalization actions in a row while unknown area is left: the best "
-                          "exploration action");
-      }
       // Nothing is worth its cost at this alpha, but unknown area is left:
       // Stachniss et al. lower the weight of the cost to trigger exploration
       // (Sec. V, below Eq. 21); as alpha -> 0 only exploration actions keep
-      // a gain, so the best of them by expected utility.
+      // a gain, so the best of them by expected utility. The same after too
+      // many relocalization actions in a row.
       return Choose(ctx, best_exploration,
-                    "no action worth its cost (best expected utility " +
-                        std::to_string(c[static_cast<size_t>(best)].utility) +
-                        "); unknown area left: the best exploration action");
+                    worth_it ? std::to_string(options_.max_consecutive_revisits) +
+                                   " relocalization actions in a row while unknown area is "
+                                   "left: the best exploration action"
+                             : "no action worth its cost (best expected utility " +
+                                   std::to_string(b.utility) +
+                                   "); unknown area left: the best exploration action");
     }
     // Sec. V: with the map complete only the pose uncertainty can still
     // improve; those actions compete, and a bounded number of them run.
