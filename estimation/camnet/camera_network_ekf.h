@@ -167,8 +167,9 @@ struct CameraNetworkEkfOptions {
   double predicted_tag_size_factor = 1.0;
   // Predicted detections may count with the probability that the real
   // filter accepts the camera's detections (its record of updates and gate
-  // rejections, Laplace's rule), as the expected information of a detection
-  // that is fused or gated. Exploration turns it on: in the hospital
+  // rejections, Laplace's rule: (updates + 1) / (updates + gated + 2), so a
+  // new camera's predictions count 2/3 at first), as the expected
+  // information of a detection that is fused or gated. Exploration turns it on: in the hospital
   // (infogain, seed 1) 64 % of the real detections were gated and camera
   // revisits brought a quarter of the information predicted for them.
   bool predicted_acceptance_from_gate_record = false;
@@ -323,7 +324,7 @@ class CameraNetworkEkf : public Belief {
     int offset = 0;  // into the state
     Pose3 pose_map_camera = Pose3::Identity();
     int detections = 0;
-    int gated = 0;  // detections the innovation gate rejected
+    int gated = 0;  // detections rejected by the gate (innovation, or target behind the camera)
   };
   // The stacked corner measurement of some tags of one camera.
   struct Measurement {

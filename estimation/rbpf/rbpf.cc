@@ -219,7 +219,7 @@ UpdateReport RbpfMapper::AddScan(const LaserScan& scan) {
   }
   if (!predicting_ && !reached.empty()) {
     if (unobserved_.use_count() > 1) unobserved_ = std::make_shared<UnobservedMemory>(*unobserved_);
-    const grid::OccupancyGrid& map = particles_[BestParticleIndex()].map;
+    const grid::OccupancyGrid& map = particles_[best].map;
     for (const Eigen::Vector2d& p : reached) {
       if (!map.IsKnown(map.WorldToCell(p))) unobserved_->AddMiss(p);
     }
@@ -370,7 +370,8 @@ std::unique_ptr<Belief> RbpfMapper::Clone() const { return std::make_unique<Rbpf
 int64_t UnobservedMemory::Key(const Eigen::Vector2d& p) const {
   const int64_t x = static_cast<int64_t>(std::floor(p.x() / cell_m));
   const int64_t y = static_cast<int64_t>(std::floor(p.y() / cell_m));
-  return (x << 32) ^ (y & 0xffffffffLL);
+  return static_cast<int64_t>((static_cast<uint64_t>(x) << 32) ^
+                              (static_cast<uint64_t>(y) & 0xffffffffULL));
 }
 
 double UnobservedMemory::Weight(const Eigen::Vector2d& p) const {
@@ -395,17 +396,21 @@ class UnknownAreaCounter {
   // were predicted to reach it and left it unknown (UnobservedMemory);
   // 'first_marks' (may be null) receives the first fine cell marked in each
   // coarse cell.
+  // The coarse cells are those of the world grid of size cell_m (the
+  // memory's cells when it has the same size).
   UnknownAreaCounter(const Eigen::Vector2d& min, const Eigen::Vector2d& max, double cell_m,
                      const UnobservedMemory* memory = nullptr,
                      std::vector<Eigen::Vector2d>* first_marks = nullptr)
-      : min_(min), cell_m_(cell_m), memory_(memory), first_marks_(first_marks) {
-    w_ = std::max(1, static_cast<int>(std::ceil((max.x() - min.x()) / cell_m)));
-    h_ = std::max(1, static_cast<int>(std::ceil((max.y() - min.y()) / cell_m)));
+      : cell_m_(cell_m), memory_(memory), first_marks_(first_marks) {
+    x0_ = static_cast<int64_t>(std::floor(min.x() / cell_m));
+    y0_ = static_cast<int64_t>(std::floor(min.y() / cell_m));
+    w_ = std::max<int64_t>(1, static_cast<int64_t>(std::floor(max.x() / cell_m)) - x0_ + 1);
+    h_ = std::max<int64_t>(1, static_cast<int64_t>(std::floor(max.y() / cell_m)) - y0_ + 1);
     marks_.assign(static_cast<size_t>(w_) * static_cast<size_t>(h_), 0);
   }
   void Mark(const Eigen::Vector2d& p) {
-    const int x = static_cast<int>(std::floor((p.x() - min_.x()) / cell_m_));
-    const int y = static_cast<int>(std::floor((p.y() - min_.y()) / cell_m_));
+    const int64_t x = static_cast<int64_t>(std::floor(p.x() / cell_m_)) - x0_;
+    const int64_t y = static_cast<int64_t>(std::floor(p.y() / cell_m_)) - y0_;
     if (x < 0 || y < 0 || x >= w_ || y >= h_) return;
     uint8_t& m = marks_[static_cast<size_t>(y) * static_cast<size_t>(w_) + static_cast<size_t>(x)];
     if (m != 0) return;
@@ -416,11 +421,10 @@ class UnknownAreaCounter {
   double AreaM2() const { return weighted_count_ * cell_m_ * cell_m_; }
 
  private:
-  Eigen::Vector2d min_;
   double cell_m_;
   const UnobservedMemory* memory_;
   std::vector<Eigen::Vector2d>* first_marks_;
-  int w_ = 1, h_ = 1;
+  int64_t x0_ = 0, y0_ = 0, w_ = 1, h_ = 1;
   std::vector<uint8_t> marks_;
   double weighted_count_ = 0.0;
 };

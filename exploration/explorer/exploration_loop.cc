@@ -47,12 +47,10 @@ std::vector<Pose2> PathWaypoints(const std::vector<Pose2>& poses, double max_len
   if (poses.size() < 2) return out;
   // The first max_length_m of the path, cut at a pose.
   std::vector<Eigen::Vector2d> p{poses.front().translation()};
-  size_t last = 0;
   double along = 0.0;
-  for (size_t k = 1; k < poses.size() && along < max_length_m; ++k) {
+  for (size_t k = 1; k < poses.size() && (k == 1 || along < max_length_m); ++k) {
     along += (poses[k].translation() - poses[k - 1].translation()).norm();
     p.push_back(poses[k].translation());
-    last = k;
   }
   // Greedy: extend each chord while every path point it skips stays within
   // the tolerance of it and it is at most max_spacing_m long.
@@ -74,7 +72,6 @@ std::vector<Pose2> PathWaypoints(const std::vector<Pose2>& poses, double max_len
     out.push_back(poses[end]);
     anchor = end;
   }
-  out.back() = poses[last];
   return out;
 }
 
@@ -244,12 +241,19 @@ LoopResult RunExploration(const World& world, sim::Simulator* sim, Explorer* exp
     const double yaw_before = sim->true_pose().yaw;
     bool failed = false;
     try {
-      sim->DrivePath(waypoints);
-    } catch (const InputError& e) {
-      failed = true;  // the segment into a wall was refused; what was driven stays
+      try {
+        sim->DrivePath(waypoints);
+      } catch (const InputError& e) {
+        failed = true;  // the segment into a wall was refused; what was driven stays
+        record.execution_error = e.what();
+      }
+      Feed(sim->log(), &next, explorer);
+    } catch (const std::exception& e) {
+      // Anything else ends the loop; the decision is still reported.
       record.execution_error = e.what();
+      if (options.on_decision) options.on_decision(record);
+      throw;
     }
-    Feed(sim->log(), &next, explorer);
     record.driven_m = sim->distance_travelled_m() - distance_before;
     // An action that moved the robot neither along nor around is not worth
     // choosing again (the goal is where the robot already is).

@@ -94,7 +94,7 @@ struct LoopOptions {
 struct LoopResult {
   std::vector<DecisionRecord> records;
   std::string stop_reason;
-  bool finished = false;  // the strategy said done
+  bool finished = false;  // the strategy said done (not: the robot was boxed in)
   GroundTruthScore final_score;
   double distance_m = 0.0;
   double time_s = 0.0;
@@ -102,8 +102,9 @@ struct LoopResult {
 
 // The poses of 'poses' (a planned path, its first max_length_m) that a robot
 // driving straight from one to the next follows within tolerance_m of every
-// path pose, at most max_spacing_m apart; the first pose (where the robot
-// is) is not included, the last one is.
+// path pose, at most max_spacing_m apart (two consecutive plan poses
+// further apart stay one chord); the first pose (where the robot is) is not
+// included, the last one (of the first max_length_m, at least one step) is.
 std::vector<Pose2> PathWaypoints(const std::vector<Pose2>& poses, double max_length_m,
                                  double tolerance_m, double max_spacing_m);
 

@@ -134,8 +134,10 @@ Decision Explorer::Decide() {
     field = std::make_unique<planning::CostField>(*costmap, state.robot.translation());
     // The robot may stand inside the inflation margin (the map grew a wall
     // next to it, or the estimate moved): planned with the margin, it would
-    // be boxed in. Then plan with the bare robot radius, so the first leg
-    // takes it out (move_base's recovery does the same by clearing).
+    // be boxed in. Then this whole decision (costmap, frontiers, every
+    // candidate's path and cost) is planned with the bare robot radius, so
+    // the robot can get out; the next decision has the margin again
+    // (move_base's recovery similarly clears the costmap).
     const double bare = options_.recovery_robot_radius_m;
     if (bare > 0.0 && bare < options_.costmap.robot_radius_m &&
         (!costmap->Traversable(costmap->WorldToCell(state.robot.translation())) ||
@@ -167,9 +169,9 @@ Decision Explorer::Decide() {
   ctx.rng = rng_.Fork(static_cast<uint64_t>(decisions_));
   // No action at all, not even back to the start (offered whenever it is
   // reachable and not where the robot is): the robot is boxed in.
-  const bool boxed_in =
-      ctx.candidates.empty() && (state.robot.translation() - start_.translation()).norm() >=
-                                    options_.candidates.min_goal_distance_m;
+  const bool boxed_in = ctx.candidates.empty() && options_.candidates.origin &&
+                        (state.robot.translation() - start_.translation()).norm() >=
+                            options_.candidates.min_goal_distance_m;
   decision = strategy_->Decide(ctx);
   decision.reason += planning_note;
   if (decision.done && boxed_in) {

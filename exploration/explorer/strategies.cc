@@ -126,15 +126,11 @@ class InfoGainStrategy final : public Strategy {
       const auto better = [&](int other) {
         return other < 0 || c[i].utility > c[static_cast<size_t>(other)].utility;
       };
+      const bool exploration = c[i].kind == ActionKind::kExploration;
+      if (exploration && c[i].gain->total_nats < options_.min_exploration_gain_nats) continue;
       if (better(best)) best = k;
-      if (c[i].kind == ActionKind::kExploration) {
-        if (c[i].gain->total_nats >= options_.min_exploration_gain_nats &&
-            better(best_exploration)) {
-          best_exploration = k;
-        }
-      } else if (better(best_final)) {
-        best_final = k;
-      }
+      if (exploration && better(best_exploration)) best_exploration = k;
+      if (!exploration && better(best_final)) best_final = k;
     }
     if (best_exploration >= 0) {
       const CandidateAction& b = c[static_cast<size_t>(best)];
@@ -146,11 +142,12 @@ class InfoGainStrategy final : public Strategy {
         return Choose(ctx, best, "highest expected utility");
       }
       consecutive_revisits_ = 0;
-      // Nothing is worth its cost at this alpha, but unknown area is left:
-      // Stachniss et al. lower the weight of the cost to trigger exploration
-      // (Sec. V, below Eq. 21); as alpha -> 0 only exploration actions keep
-      // a gain, so the best of them by expected utility. The same after too
-      // many relocalization actions in a row.
+      // Nothing is worth its cost at this alpha, but unknown area is left.
+      // Stachniss et al. adapt the weight of the cost to trigger exploration
+      // (Sec. V, below Eq. 21); here the trigger is direct: the exploration
+      // action with the highest expected utility at this alpha (the cheapest
+      // worthwhile frontier, not the largest gain). The same after too many
+      // relocalization actions in a row.
       return Choose(ctx, best_exploration,
                     worth_it ? std::to_string(options_.max_consecutive_revisits) +
                                    " relocalization actions in a row while unknown area is "

@@ -224,7 +224,8 @@ void AddExploreCommand(CLI::App* app, CommandRunner* selected) {
   ex->add_option("--max-decisions", args->loop.max_decisions, "stop after this many decisions")
       ->capture_default_str();
   ex->add_option("--replan-after", args->loop.max_execution_m,
-                 "decide again after driving this much of a plan, m (default: the whole plan)");
+                 "decide again after driving this much of a plan, m (default: the whole plan)")
+      ->check(CLI::PositiveNumber);
   ex->add_option("--particles", o.rbpf.num_particles, "RBPF particles")->capture_default_str();
   ex->add_option("--gain-samples", o.strategy.gain_samples,
                  "particles drawn per action for E[I] (Stachniss Eq. 20 uses 1)")

@@ -439,7 +439,8 @@ TEST(CameraNetworkEkfTest, PredictedGainFollowsTheCamerasGateRecord) {
   const double trusted = PredictedGainTowards(record, {0.5, 0.0}, 0);
   const double distrusted = PredictedGainTowards(record, {0.5, 0.0}, 6);
   EXPECT_GT(distrusted, 0.0);
-  // 1 update, 0 gated: acceptance 2/3; 1 update, 6 gated: 2/9.
+  // The initialization counts as one detection: 0 gated gives an acceptance
+  // of 2/3, 6 gated 2/9.
   EXPECT_LT(trusted, plain);
   EXPECT_LT(distrusted, 0.9 * trusted);
   // The record is not used without the option.
