@@ -313,6 +313,47 @@ void CameraNetworkEkf::JosephUpdate(const Eigen::MatrixXd& h_full, const Eigen::
   Symmetrize(&covariance_);
 }
 
+void CameraNetworkEkf::UpdateRobotPose(const Pose2& z, const Eigen::Matrix3d& r_additive) {
+  if (!z.IsFinite()) throw InputError("robot pose fix: non-finite pose");
+  const Eigen::LLT<Eigen::Matrix3d> r_llt(r_additive);
+  if (!r_additive.allFinite() || !r_additive.isApprox(r_additive.transpose(), 1e-9) ||
+      r_llt.info() != Eigen::Success) {
+    throw InputError("robot pose fix: the covariance is not symmetric positive definite");
+  }
+  // In invariant coordinates the fix measures the robot's error directly,
+  // z_inv = xi_robot + n_inv with n_inv = A n (A: additive -> invariant at
+  // the estimate): H = [I 0 ...].
+  const Pose2 rel = Rel(robot_, centre_);
+  const Eigen::Vector3d innovation = RobotInvariantError(rel, Rel(z, centre_));
+  const Eigen::Matrix3d a = RobotAdditiveToInvariant(rel);
+  const Eigen::Matrix3d r = a * r_additive * a.transpose();
+  const int n = state_dim();
+  const Eigen::MatrixXd pht = covariance_.leftCols<kRobotDim>();
+  const Eigen::Matrix3d s = covariance_.topLeftCorner<kRobotDim, kRobotDim>() + r;
+  const Eigen::LLT<Eigen::Matrix3d> llt(s);
+  const Eigen::MatrixXd gain = llt.solve(pht.transpose()).transpose();  // n x 3
+  const Eigen::VectorXd delta = gain * innovation;
+  robot_ = Abs(RetractRobot(rel, delta.head<kRobotDim>()), centre_);
+  for (std::vector<PendingView>& views : pending_) {
+    for (PendingView& v : views) {
+      v.pose_map_robot = Abs(
+          RetractRobot(Rel(v.pose_map_robot, centre_), delta.segment<kRobotDim>(v.clone_offset)),
+          centre_);
+    }
+  }
+  for (MappedCamera& c : mapped_) {
+    c.pose_map_camera =
+        Abs(RetractCamera(Rel(c.pose_map_camera, centre_), delta.segment<kCameraDim>(c.offset)),
+            centre_);
+  }
+  // Joseph form with the full R: (I - K H) P (I - K H)^T + K R K^T.
+  Eigen::MatrixXd i_kh = Eigen::MatrixXd::Identity(n, n);
+  i_kh.leftCols<kRobotDim>() -= gain;
+  covariance_ = i_kh * covariance_ * i_kh.transpose() + gain * r * gain.transpose();
+  Symmetrize(&covariance_);
+  Recentre(robot_.translation());
+}
+
 UpdateReport CameraNetworkEkf::Update(const std::string& camera_id,
                                       const std::vector<TagObservation>& tags) {
   const Config& config = *config_;

@@ -255,6 +255,14 @@ class CameraNetworkEkf : public Belief {
   // One odometry increment: the robot moved while odometry went from
   // 'odom_from' to 'odom_to'.
   void Predict(const Pose2& odom_from, const Pose2& odom_to);
+  // An absolute fix of the robot's pose from another estimator (the RBPF's
+  // pose with its particle spread, for one): z = truth + n, n ~ N(0, R)
+  // over the additive (dx, dy, dyaw). A linear Kalman update of the whole
+  // state (the cameras move with their correlation to the robot); no gate:
+  // the other estimator is the authority on the robot's pose. Throws
+  // InputError for a non-finite z or an R that is not symmetric positive
+  // definite.
+  void UpdateRobotPose(const Pose2& z, const Eigen::Matrix3d& r_additive);
   // The tags one camera saw at one time (the current time of the filter).
   UpdateReport Update(const std::string& camera_id, const std::vector<TagObservation>& tags);
 

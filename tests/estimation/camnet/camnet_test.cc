@@ -369,6 +369,58 @@ TEST(CameraNetworkEkfTest, OdometryGrowsTheRobotCovarianceAndCarriesTheCrossTerm
   EXPECT_GT(eig.eigenvalues().minCoeff(), 0.0);
 }
 
+// An absolute fix of the robot's pose is a linear Kalman update: in the
+// additive coordinates the robot's covariance becomes (P^-1 + R^-1)^-1 and
+// its mean x + P (P + R)^-1 (z - x); the camera, correlated with the robot
+// through its first view, moves and becomes more certain too.
+TEST(CameraNetworkEkfTest, ARobotPoseFixIsAKalmanUpdateOfTheWholeState) {
+  Scene scene;
+  scene.options.odometry_noise.alphas = {0.05, 0.01, 0.05, 0.01};
+  CameraNetworkEkf ekf(scene.options, scene.target, {{"wall", scene.k, 8.0}}, kFirstView);
+  ASSERT_EQ(ekf.Update("wall", Observe(scene.target, scene.k, scene.camera, kFirstView, nullptr, 0))
+                .outcome,
+            DetectionOutcome::kInitialized);
+  Pose2 odom = kFirstView;
+  for (int i = 0; i < 20; ++i) {
+    const Pose2 next = odom * Pose2(0.05, 0.0, 0.01);
+    ekf.Predict(odom, next);
+    odom = next;
+  }
+  const Pose2 x = ekf.pose_map_robot();
+  const Eigen::Matrix3d p = ekf.robot_covariance();
+  const Pose3 camera_before = ekf.camera_pose("wall");
+  const double camera_trace_before = ekf.CameraMapUncertainty().trace;
+  const Pose2 z(x.x + 0.04, x.y - 0.03, x.yaw);
+  const Eigen::Matrix3d r = Eigen::Vector3d(0.03 * 0.03, 0.02 * 0.02, 0.01 * 0.01).asDiagonal();
+  ekf.UpdateRobotPose(z, r);
+
+  const Eigen::Matrix3d expected_p = (p.inverse() + r.inverse()).inverse();
+  // Up to the first-order change of coordinates when the rigid motions'
+  // centre follows the robot by the correction (about a centimetre here).
+  EXPECT_LT((ekf.robot_covariance() - expected_p).cwiseAbs().maxCoeff(),
+            0.02 * expected_p.cwiseAbs().maxCoeff());
+  const Eigen::Vector3d expected_x =
+      x.vector() + p * (p + r).inverse() * Eigen::Vector3d(z.x - x.x, z.y - x.y, 0.0);
+  const Pose2 after = ekf.pose_map_robot();
+  EXPECT_NEAR(after.x, expected_x.x(), 1e-9);
+  EXPECT_NEAR(after.y, expected_x.y(), 1e-9);
+  EXPECT_NEAR(NormalizeAngle(after.yaw - expected_x.z()), 0.0, 1e-9);
+  EXPECT_LT(ekf.RobotUncertainty().trace, r.trace());
+  EXPECT_GT((ekf.camera_pose("wall").translation() - camera_before.translation()).norm(), 1e-4);
+  EXPECT_LT(ekf.CameraMapUncertainty().trace, camera_trace_before);
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(ekf.covariance());
+  EXPECT_GT(eig.eigenvalues().minCoeff(), 0.0);
+
+  // Bad fixes are refused with a reason and leave the state alone.
+  const Pose2 kept = ekf.pose_map_robot();
+  EXPECT_TRUE(testing::ThrowsInputError(
+      [&] { ekf.UpdateRobotPose(Pose2(std::nan(""), 0.0, 0.0), r); }, {"non-finite"}));
+  Eigen::Matrix3d bad = r;
+  bad(0, 0) = -1.0;
+  EXPECT_TRUE(testing::ThrowsInputError([&] { ekf.UpdateRobotPose(z, bad); }, {"positive"}));
+  EXPECT_EQ(ekf.pose_map_robot().x, kept.x);
+}
+
 // The gain of predicted detections along a straight path from 5 m behind the
 // first view (after driving there on odometry alone) back to 'goal'; with
 // 'gated' > 0 the camera first rejects that many detections (corners 40 px
