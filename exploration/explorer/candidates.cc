@@ -108,10 +108,11 @@ std::vector<CandidateAction> GenerateCandidates(const ExplorationState& state,
     }
     std::optional<CandidateAction> a = MakeAction(
         state, ActionKind::kExploration, "frontier " + std::to_string(f->id), f->goal, options);
-    if (!a) {
-      if (unreachable != nullptr) unreachable->Add(f->goal);
-      continue;
-    }
+    // No path on today's map is not remembered: the map grows (a door seen
+    // from afar becomes free), and a frontier that is not offered cannot
+    // make the robot oscillate. Goals the robot set out for and failed to
+    // reach are remembered (Explorer::ReportUnreachable).
+    if (!a) continue;
     a->frontier_id = f->id;
     a->frontier_size_m = f->size_m;
     // Arrive facing the frontier, so the laser looks into the unknown.

@@ -9,8 +9,10 @@
 //    with active loop-closing for FastSLAM": the robot knows two places are
 //    close although its trajectory only joins them by a long detour);
 //  - camera re-visit: into the view of a camera already in the network map.
-// Goals the planner cannot reach are dropped and remembered (UnreachableGoals)
-// so the robot never oscillates between two unreachable frontiers.
+// Goals the planner cannot reach on the current map are dropped; goals the
+// robot set out for and failed to reach are remembered (UnreachableGoals)
+// and never offered again, so the robot never oscillates between two
+// unreachable frontiers.
 #ifndef SIGHTLINE_EXPLORATION_EXPLORER_CANDIDATES_H_
 #define SIGHTLINE_EXPLORATION_EXPLORER_CANDIDATES_H_
 
@@ -99,8 +101,8 @@ struct ExplorationState {
   std::vector<planning::FrontierCluster> frontiers;
 };
 
-// All candidate actions, in a deterministic order. Unreachable goals are
-// skipped and, for frontiers, added to 'unreachable'.
+// All candidate actions, in a deterministic order. Goals without a path are
+// skipped; frontiers near a goal in 'unreachable' are not offered.
 std::vector<CandidateAction> GenerateCandidates(const ExplorationState& state,
                                                 const CandidateOptions& options,
                                                 planning::UnreachableGoals* unreachable);

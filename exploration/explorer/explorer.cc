@@ -1,6 +1,8 @@
 #include "exploration/explorer/explorer.h"
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 
 #include "estimation/geometry/error.h"
 
@@ -138,18 +140,29 @@ Decision Explorer::Decide() {
     // candidate's path and cost) is planned with the bare robot radius, so
     // the robot can get out; the next decision has the margin again
     // (move_base's recovery similarly clears the costmap).
+    // If the estimate puts the robot closer to a wall than its own radius
+    // (a wall mapped a few centimetres off), half the radius gets it out.
     const double bare = options_.recovery_robot_radius_m;
-    if (bare > 0.0 && bare < options_.costmap.robot_radius_m &&
-        (!costmap->Traversable(costmap->WorldToCell(state.robot.translation())) ||
-         field->cells_reached() < options_.min_cells_reached)) {
-      planning::CostMapOptions o = options_.costmap;
-      o.robot_radius_m = bare;
-      auto c = std::make_unique<planning::CostMap>(map, o);
-      auto f = std::make_unique<planning::CostField>(*c, state.robot.translation());
-      if (f->cells_reached() > field->cells_reached()) {
-        costmap = std::move(c);
-        field = std::move(f);
-        planning_note = " (planned with the bare robot radius: the robot stood inside the margin)";
+    const auto boxed = [&](const planning::CostMap& c, const planning::CostField& f) {
+      return !c.Traversable(c.WorldToCell(state.robot.translation())) ||
+             f.cells_reached() < options_.min_cells_reached;
+    };
+    if (bare > 0.0 && bare < options_.costmap.robot_radius_m && boxed(*costmap, *field)) {
+      for (const double radius : {bare, 0.5 * bare}) {
+        planning::CostMapOptions o = options_.costmap;
+        o.robot_radius_m = radius;
+        auto c = std::make_unique<planning::CostMap>(map, o);
+        auto f = std::make_unique<planning::CostField>(*c, state.robot.translation());
+        if (f->cells_reached() > field->cells_reached()) {
+          costmap = std::move(c);
+          field = std::move(f);
+          planning_note =
+              radius == bare
+                  ? " (planned with the bare robot radius: the robot stood inside the margin)"
+                  : " (planned with half the robot radius: the estimate put the robot next to a "
+                    "wall)";
+        }
+        if (!boxed(*costmap, *field)) break;
       }
     }
   } catch (const InputError& e) {
@@ -164,6 +177,41 @@ Decision Explorer::Decide() {
   DecisionContext ctx;
   ctx.state = &state;
   ctx.candidates = GenerateCandidates(state, options_.candidates, &unreachable_);
+  // Unknown space behind a passage narrower than the margin (a door seen
+  // from the corridor, a room seen through a gap) has frontiers but no
+  // path with the margin. When no frontier is reachable, the decision is
+  // planned with the bare robot radius before exploration is declared
+  // over: the robot fits where the margin does not.
+  const double bare = options_.recovery_robot_radius_m;
+  const auto has_exploration = [](const std::vector<CandidateAction>& c) {
+    return std::any_of(c.begin(), c.end(),
+                       [](const CandidateAction& a) { return a.kind == ActionKind::kExploration; });
+  };
+  if (planning_note.empty() && bare > 0.0 && bare < options_.costmap.robot_radius_m &&
+      !state.frontiers.empty() && !has_exploration(ctx.candidates)) {
+    try {
+      planning::CostMapOptions o = options_.costmap;
+      o.robot_radius_m = bare;
+      auto c = std::make_unique<planning::CostMap>(map, o);
+      auto f = std::make_unique<planning::CostField>(*c, state.robot.translation());
+      ExplorationState bare_state = state;
+      bare_state.costmap = c.get();
+      bare_state.field = f.get();
+      bare_state.frontiers = planning::FindFrontiers(map, *c, options_.frontiers);
+      std::vector<CandidateAction> bare_candidates =
+          GenerateCandidates(bare_state, options_.candidates, &unreachable_);
+      if (has_exploration(bare_candidates)) {
+        costmap = std::move(c);
+        field = std::move(f);
+        state = std::move(bare_state);
+        ctx.candidates = std::move(bare_candidates);
+        planning_note =
+            " (planned with the bare robot radius: no frontier was reachable with the margin)";
+      }
+    } catch (const InputError&) {
+      // Keep the plan with the margin.
+    }
+  }
   ctx.beliefs = {&rbpf_, &ekf_};
   ctx.ekf = &ekf_;
   ctx.rng = rng_.Fork(static_cast<uint64_t>(decisions_));

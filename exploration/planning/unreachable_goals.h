@@ -1,5 +1,5 @@
-// Goals the robot failed to reach: the planner found no path, or the robot
-// gave up on the way. An explorer that skips goals within radius_m of one of
+// Goals the robot failed to reach: it set out for them and gave up on the
+// way (or did not move at all). An explorer that skips goals within radius_m of one of
 // these never oscillates between two unreachable frontiers (try A, fail, try
 // B, fail, try A again ...): each is tried once, then left alone.
 #ifndef SIGHTLINE_EXPLORATION_PLANNING_UNREACHABLE_GOALS_H_

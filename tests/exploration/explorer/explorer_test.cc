@@ -9,6 +9,7 @@
 #include "exploration/explorer/exploration_loop.h"
 #include "frontends/io/world_file.h"
 #include "frontends/sim/simulator.h"
+#include "tests/exploration/planning/planning_fixtures.h"
 #include "tests/support/test_support.h"
 
 namespace sightline::exploration {
@@ -76,6 +77,50 @@ TEST(Explorer, AnUnreachableGoalIsNotOfferedAgain) {
       EXPECT_GT((a.goal - goal).norm(), 0.9);
     }
   }
+}
+
+// A room seen through a door narrower than the planning margin: its
+// frontier has no path with the margin, which is not remembered as
+// unreachable (the map or the radius may change), and with a smaller radius
+// it is offered.
+TEST(GenerateCandidates, AFrontierWithoutAPathIsSkippedNotRemembered) {
+  using planning::test::Box;
+  using planning::test::Draw;
+  // Two rooms, [0, 4] and [4.1, 8] x [0, 4], joined by a 0.5 m door at
+  // y in [1.7, 2.2]; the east room is known up to x = 6, unknown beyond.
+  OccupancyMap map = planning::test::Room(8.0, 4.0, {{4.0, 0.0, 4.1, 4.0}});
+  Draw(&map, {4.0, 1.7, 4.1, 2.2}, 0);
+  Draw(&map, {6.0, 0.05, 7.95, 3.95}, OccupancyMap::kUnknown);
+  const grid::OccupancyGrid grid = planning::test::ToGrid(map);
+  ExplorationState state;
+  state.map = &grid;
+  state.robot = Pose2(1.0, 2.0, 0.0);
+  state.start = state.robot;
+  CandidateOptions co;
+  co.place_revisits = co.loop_closing = co.camera_revisits = co.origin = false;
+  const auto plan = [&](double radius, planning::UnreachableGoals* unreachable) {
+    planning::CostMapOptions o;
+    o.robot_radius_m = radius;
+    const planning::CostMap costmap(grid, o);
+    const planning::CostField field(costmap, state.robot.translation());
+    ExplorationState s = state;
+    s.costmap = &costmap;
+    s.field = &field;
+    s.frontiers = planning::FindFrontiers(grid, costmap, {});
+    EXPECT_FALSE(s.frontiers.empty());
+    std::vector<CandidateAction> c = GenerateCandidates(s, co, unreachable);
+    for (CandidateAction& a : c) a.path = {};  // the costmap is gone
+    return std::make_pair(s.frontiers, c);
+  };
+  planning::UnreachableGoals unreachable(1.0);
+  const auto [frontiers, wide] = plan(0.35, &unreachable);
+  EXPECT_TRUE(wide.empty());
+  for (const planning::FrontierCluster& f : frontiers) EXPECT_FALSE(unreachable.Contains(f.goal));
+  const auto [unused, narrow] = plan(0.2, &unreachable);
+  ASSERT_EQ(narrow.size(), 1u);
+  EXPECT_EQ(narrow[0].kind, ActionKind::kExploration);
+  EXPECT_GT(narrow[0].goal.x(), 4.1);
+  EXPECT_GT(narrow[0].length_m, 3.0);
 }
 
 TEST(Explorer, InfoGainDecisionsAreTheSameForAnyThreadCount) {
