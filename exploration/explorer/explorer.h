@@ -64,8 +64,24 @@ inline planning::FrontierOptions ExplorationFrontierOptions() {
   return o;
 }
 
+// Exploration's RBPF uses the Laplace proposal (RbpfOptions::Proposal): the
+// MAP pose with the odometry prior keeps the motion model's spread along
+// the directions a scan cannot see. Grisetti's K samples within +-2 cm of a
+// prior-free match let the particles slide together along the hospital's
+// long halls: on the true path of an infogain run (seed 2, 1879 m, replayed
+// with `sightline simulate` + `sightline slam`) the sampled proposal ended
+// 2.25 m off (first > 0.5 m at 335 m, in the bottom hall), the Laplace one
+// 0.03 m off with a maximum of 0.40 m (tools/bench/results/exploration.md).
+// `sightline slam` keeps the sampled proposal, which is better on the real
+// MIT CSAIL log.
+inline rbpf::RbpfOptions ExplorationRbpfOptions() {
+  rbpf::RbpfOptions o;
+  o.proposal = rbpf::RbpfOptions::Proposal::kLaplace;
+  return o;
+}
+
 struct ExplorerOptions {
-  rbpf::RbpfOptions rbpf;
+  rbpf::RbpfOptions rbpf = ExplorationRbpfOptions();
   camnet::CameraNetworkEkfOptions ekf = ExplorationEkfOptions();
   planning::CostMapOptions costmap = ExplorationCostMapOptions();
   // Goals up to 2 m from their frontier: where the robot stopped, cells seen
@@ -80,14 +96,26 @@ struct ExplorerOptions {
   // instead (the bare robot, without the costmap's margin; 0: never).
   double recovery_robot_radius_m = 0.0;
   int min_cells_reached = 100;
-  // The EKF's motion input: the wheel odometry, or the RBPF's corrected
-  // pose (best particle at its last update plus the odometry since; what
-  // `sightline calibrate --trajectory` does offline) with its own, much
-  // smaller noise (Table 5.6 alphas per odometry increment). Wheel odometry
-  // drifts by metres over a building, and every camera mapped from a drifted
-  // pose inherits the drift.
-  enum class EkfMotion { kOdometry, kRbpfCorrected };
-  EkfMotion ekf_motion = EkfMotion::kRbpfCorrected;
+  // How the EKF learns where the robot is between camera detections:
+  //  - kRbpfFix (default): wheel odometry as the motion input (the world's
+  //    odometry noise), and after every RBPF update an absolute fix of the
+  //    robot's pose, the particles' weighted mean with their weighted
+  //    covariance, floored at rbpf_fix_floor_m / rbpf_fix_floor_rad
+  //    (CameraNetworkEkf::UpdateRobotPose). The EKF's robot covariance then
+  //    follows the RBPF's spread instead of shrinking to what a near-exact
+  //    motion input claims: with kRbpfCorrected about half of all real
+  //    detections failed the gate (hospital runs; the RBPF's pose is a few
+  //    centimetres off and jumps when the best particle changes).
+  //  - kRbpfCorrected: the RBPF's corrected pose (best particle at its last
+  //    update plus the odometry since; what `sightline calibrate
+  //    --trajectory` does offline) as the motion input, with its own small
+  //    noise (Table 5.6 alphas per odometry increment).
+  //  - kOdometry: wheel odometry alone; it drifts by metres over a
+  //    building, and every camera mapped from a drifted pose inherits it.
+  enum class EkfMotion { kOdometry, kRbpfCorrected, kRbpfFix };
+  EkfMotion ekf_motion = EkfMotion::kRbpfFix;
+  double rbpf_fix_floor_m = 0.05;
+  double rbpf_fix_floor_rad = 1.0 * M_PI / 180.0;
   std::array<double, 4> corrected_motion_alphas{1e-5, 1e-7, 1e-4, 1e-6};
 };
 
@@ -129,6 +157,7 @@ class Explorer {
 
  private:
   void FlushDetections();
+  void FixEkfPose();  // ExplorerOptions::EkfMotion::kRbpfFix
 
   ExplorerOptions options_;
   rbpf::RbpfMapper rbpf_;

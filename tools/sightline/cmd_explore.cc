@@ -29,6 +29,8 @@ struct ExploreArgs {
   std::string out;
   uint64_t seed = 1;
   double laser_range_m = 0.0;  // 0: the world's
+  std::string proposal = "laplace";
+  std::string ekf_motion = "fix";
   exploration::ExplorerOptions options;
   exploration::LoopOptions loop;
 };
@@ -49,6 +51,12 @@ int RunExplore(ExploreArgs args) {
   // Filters configured from the world's sensor models.
   exploration::ExplorerOptions& o = args.options;
   ConfigureExplorerForWorld(world, &o);
+  o.rbpf.proposal = args.proposal == "sampled" ? rbpf::RbpfOptions::Proposal::kSampled
+                                               : rbpf::RbpfOptions::Proposal::kLaplace;
+  o.ekf_motion =
+      args.ekf_motion == "corrected"  ? exploration::ExplorerOptions::EkfMotion::kRbpfCorrected
+      : args.ekf_motion == "odometry" ? exploration::ExplorerOptions::EkfMotion::kOdometry
+                                      : exploration::ExplorerOptions::EkfMotion::kRbpfFix;
   const std::vector<camnet::NetworkCamera> cameras = NetworkCameras(world);
   sim::SimulatorOptions sim_options;
   sim::Simulator simulator(world, sim_options, args.seed);
@@ -161,6 +169,8 @@ int RunExplore(ExploreArgs args) {
       {"alpha", o.strategy.alpha},
       {"seed", args.seed},
       {"particles", o.rbpf.num_particles},
+      {"proposal", args.proposal},
+      {"ekf_motion", args.ekf_motion},
       {"finished", result.finished},
       {"stop_reason", result.stop_reason},
       {"decisions", result.records.size()},
@@ -227,6 +237,11 @@ void AddExploreCommand(CLI::App* app, CommandRunner* selected) {
                  "decide again after driving this much of a plan, m (default: the whole plan)")
       ->check(CLI::PositiveNumber);
   ex->add_option("--particles", o.rbpf.num_particles, "RBPF particles")->capture_default_str();
+  ex->add_option("--proposal", args->proposal,
+                 "RBPF proposal: laplace (Gaussian at the MAP pose with the odometry prior) or "
+                 "sampled (Grisetti 2007's K poses around the match)")
+      ->check(CLI::IsMember({"laplace", "sampled"}))
+      ->capture_default_str();
   ex->add_option("--gain-samples", o.strategy.gain_samples,
                  "particles drawn per action for E[I] (Stachniss Eq. 20 uses 1)")
       ->capture_default_str();
@@ -234,6 +249,12 @@ void AddExploreCommand(CLI::App* app, CommandRunner* selected) {
       ->capture_default_str();
   ex->add_option("--laser-range", args->laser_range_m,
                  "override the world's laser range, m (Stachniss Sec. VI-D uses a short one)");
+  ex->add_option("--ekf-motion", args->ekf_motion,
+                 "the camera EKF's robot motion: fix (wheel odometry plus the RBPF's pose and "
+                 "particle spread after every RBPF update), corrected (the RBPF-corrected pose "
+                 "as the motion input, noise --ekf-motion-alphas) or odometry")
+      ->check(CLI::IsMember({"fix", "corrected", "odometry"}))
+      ->capture_default_str();
   ex->add_option("--ekf-motion-alphas", o.corrected_motion_alphas,
                  "noise of the camera EKF's motion input, the RBPF-corrected pose: the 4 alphas "
                  "of the odometry model (Probabilistic Robotics Table 5.6) per increment")
