@@ -123,6 +123,31 @@ TEST(GenerateCandidates, AFrontierWithoutAPathIsSkippedNotRemembered) {
   EXPECT_GT(narrow[0].length_m, 3.0);
 }
 
+// With the RBPF fix (the default), the camera EKF's robot follows the RBPF's
+// estimate and its covariance stays near the fix's floor; on wheel odometry
+// alone it drifts away and its covariance keeps growing.
+TEST(Explorer, TheCameraEkfFollowsTheRbpfPoseWithItsSpread) {
+  TestSetup s("nearest-frontier", 1);
+  s.options.ekf.odometry_noise = s.world.odometry_noise;
+  ASSERT_EQ(s.options.ekf_motion, ExplorerOptions::EkfMotion::kRbpfFix);
+  Explorer fixed(s.options, s.world.target, s.cameras, s.world.start_pose_map_robot, 1);
+  s.options.ekf_motion = ExplorerOptions::EkfMotion::kOdometry;
+  Explorer odometry(s.options, s.world.target, s.cameras, s.world.start_pose_map_robot, 1);
+  DriveStart(s, &fixed);
+  DriveStart(s, &odometry);
+  const Pose2 rbpf = fixed.EstimatedPose();
+  const Pose2 ekf = fixed.ekf().pose_map_robot();
+  EXPECT_LT((ekf.translation() - rbpf.translation()).norm(), 0.05);
+  EXPECT_LT(std::abs(NormalizeAngle(ekf.yaw - rbpf.yaw)), 2.0 * M_PI / 180.0);
+  const Eigen::Matrix3d p_fixed = fixed.ekf().robot_covariance();
+  const Eigen::Matrix3d p_odometry = odometry.ekf().robot_covariance();
+  // At most the floor (5 cm, 1 deg) plus one update's odometry noise.
+  EXPECT_LT(std::sqrt(p_fixed(0, 0) + p_fixed(1, 1)), 0.08);
+  EXPECT_GT(p_odometry.trace(), 5.0 * p_fixed.trace());
+  // Both filters see the same run: the same RBPF.
+  EXPECT_EQ(fixed.EstimatedPose().x, odometry.EstimatedPose().x);
+}
+
 TEST(Explorer, InfoGainDecisionsAreTheSameForAnyThreadCount) {
   TestSetup one("infogain", 1), two("infogain", 2);
   Explorer a(one.options, one.world.target, one.cameras, one.world.start_pose_map_robot, 5);
