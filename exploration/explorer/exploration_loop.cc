@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <deque>
 
 #include "estimation/geometry/error.h"
@@ -37,6 +38,31 @@ void Feed(const RunLog& log, size_t* next, Explorer* explorer) {
         break;
     }
   }
+}
+
+// Drives back along the robot's true path (the run log's ground truth, as a
+// controller retracing its odometry would) for up to 'distance_m'; returns
+// the distance driven. A refused segment ends the retreat where it stopped.
+double Retreat(double distance_m, sim::Simulator* sim) {
+  const std::vector<TruePose>& truth = sim->log().true_poses;
+  std::vector<Waypoint> back;
+  double along = 0.0;
+  Eigen::Vector2d last = sim->true_pose().translation();
+  for (size_t i = truth.size(); i-- > 0 && along < distance_m;) {
+    const Eigen::Vector2d p = truth[i].pose_map_robot.translation();
+    const double step = (p - last).norm();
+    if (step < 0.2) continue;
+    along += step;
+    last = p;
+    back.push_back({p, std::nullopt});
+  }
+  const double before = sim->distance_travelled_m();
+  try {
+    sim->DrivePath(back);
+  } catch (const InputError&) {
+    // What was driven stays.
+  }
+  return sim->distance_travelled_m() - before;
 }
 
 }  // namespace
@@ -239,12 +265,12 @@ LoopResult RunExploration(const World& world, sim::Simulator* sim, Explorer* exp
     }
     const double distance_before = sim->distance_travelled_m();
     const double yaw_before = sim->true_pose().yaw;
-    bool failed = false;
+    bool failed = false, refused = false;
     try {
       try {
         sim->DrivePath(waypoints);
       } catch (const InputError& e) {
-        failed = true;  // the segment into a wall was refused; what was driven stays
+        failed = refused = true;  // the segment into a wall was refused; what was driven stays
         record.execution_error = e.what();
       }
       Feed(sim->log(), &next, explorer);
@@ -262,6 +288,13 @@ LoopResult RunExploration(const World& world, sim::Simulator* sim, Explorer* exp
     if (!moved) {
       failed = true;
       if (record.execution_error.empty()) record.execution_error = "the robot did not move";
+    }
+    if (refused && !moved && options.retreat_m > 0.0) {
+      const double backed = Retreat(options.retreat_m, sim);
+      Feed(sim->log(), &next, explorer);
+      char note[64];
+      std::snprintf(note, sizeof(note), "; backed up %.2f m the way it came", backed);
+      record.execution_error += note;
     }
     if (options.on_decision) options.on_decision(record);
     if (failed) {

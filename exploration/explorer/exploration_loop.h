@@ -86,6 +86,12 @@ struct LoopOptions {
   // of a long chord sideways: short chords fail late and leave progress).
   double waypoint_tolerance_m = 0.02;
   double waypoint_spacing_m = 1.0;
+  // When the simulator refuses a plan's first segment (the map puts a wall
+  // a few centimetres off, and the robot stands where every plan's first
+  // chord grazes a real obstacle), the robot backs up this far along the
+  // way it came, which it drove without touching anything (a controller
+  // retracing its odometry); 0: never.
+  double retreat_m = 1.0;
   const std::atomic<bool>* stop = nullptr;  // Ctrl-C
   // Called once per decision, after its choice was executed (progress, CSV rows).
   std::function<void(const DecisionRecord&)> on_decision;
