@@ -169,6 +169,10 @@ bool CameraNetworkEkfOptions::IsValid(std::string* why) const {
       !positive(predicted_detection_spacing_m) || !positive(predicted_update_spacing_m)) {
     return fail("the predicted step and detection spacing must be > 0");
   }
+  if (!(predicted_fix_spacing_m >= 0.0) || !positive(predicted_fix_stddev_m) ||
+      !positive(predicted_fix_stddev_rad)) {
+    return fail("predicted_fix_spacing_m must be >= 0 and the predicted fix's deviations > 0");
+  }
   if (!(max_view_angle_rad > 0.0 && max_view_angle_rad <= M_PI)) {
     return fail("max_view_angle_rad must be in (0, pi]");
   }
@@ -327,7 +331,6 @@ void CameraNetworkEkf::UpdateRobotPose(const Pose2& z, const Eigen::Matrix3d& r_
   const Eigen::Vector3d innovation = RobotInvariantError(rel, Rel(z, centre_));
   const Eigen::Matrix3d a = RobotAdditiveToInvariant(rel);
   const Eigen::Matrix3d r = a * r_additive * a.transpose();
-  const int n = state_dim();
   const Eigen::MatrixXd pht = covariance_.leftCols<kRobotDim>();
   const Eigen::Matrix3d s = covariance_.topLeftCorner<kRobotDim, kRobotDim>() + r;
   const Eigen::LLT<Eigen::Matrix3d> llt(s);
@@ -346,10 +349,10 @@ void CameraNetworkEkf::UpdateRobotPose(const Pose2& z, const Eigen::Matrix3d& r_
         Abs(RetractCamera(Rel(c.pose_map_camera, centre_), delta.segment<kCameraDim>(c.offset)),
             centre_);
   }
-  // Joseph form with the full R: (I - K H) P (I - K H)^T + K R K^T.
-  Eigen::MatrixXd i_kh = Eigen::MatrixXd::Identity(n, n);
-  i_kh.leftCols<kRobotDim>() -= gain;
-  covariance_ = i_kh * covariance_ * i_kh.transpose() + gain * r * gain.transpose();
+  // With H = [I 0] and the optimal gain, P+ = P - K S K^T = P - K (P H^T)^T:
+  // O(n^2) instead of the Joseph form's O(n^3), which matters because
+  // predicted paths apply a fix every half metre (predicted_fix_spacing_m).
+  covariance_.noalias() -= gain * pht.transpose();
   Symmetrize(&covariance_);
   Recentre(robot_.translation());
 }
@@ -942,7 +945,12 @@ void CameraNetworkEkf::IntegratePredictedObservations(const PlannedPath& path, R
   const double variance = options.pixel_noise_stddev_px * options.pixel_noise_stddev_px *
                           options.predicted_detection_spacing_m / spacing;
   robot_ = path.poses_map_robot.front();
-  double since_detection_m = 0.0;
+  double since_detection_m = 0.0, since_fix_m = 0.0;
+  const Eigen::Matrix3d fix_covariance =
+      Eigen::Vector3d(options.predicted_fix_stddev_m * options.predicted_fix_stddev_m,
+                      options.predicted_fix_stddev_m * options.predicted_fix_stddev_m,
+                      options.predicted_fix_stddev_rad * options.predicted_fix_stddev_rad)
+          .asDiagonal();
   for (size_t i = 1; i < path.poses_map_robot.size(); ++i) {
     const Pose2& a = path.poses_map_robot[i - 1];
     const Pose2& b = path.poses_map_robot[i];
@@ -960,8 +968,14 @@ void CameraNetworkEkf::IntegratePredictedObservations(const PlannedPath& path, R
                        a.yaw + f * NormalizeAngle(b.yaw - a.yaw));
       Predict(previous, next);  // odometry equal to the plan: the mean follows the path
       robot_ = next;
-      since_detection_m += (next.translation() - previous.translation()).norm();
+      const double moved = (next.translation() - previous.translation()).norm();
+      since_detection_m += moved;
+      since_fix_m += moved;
       previous = next;
+      if (options.predicted_fix_spacing_m > 0.0 && since_fix_m >= options.predicted_fix_spacing_m) {
+        since_fix_m = 0.0;
+        UpdateRobotPose(robot_, fix_covariance);  // zero innovation: the covariance only
+      }
       if (since_detection_m < spacing) continue;
       since_detection_m = 0.0;
       for (const MappedCamera& mapped : mapped_) {

@@ -173,6 +173,16 @@ struct CameraNetworkEkfOptions {
   // (infogain, seed 1) 64 % of the real detections were gated and camera
   // revisits brought a quarter of the information predicted for them.
   bool predicted_acceptance_from_gate_record = false;
+  // When another estimator fixes the robot's pose online (UpdateRobotPose
+  // after every RBPF update, exploration's default), predictions along a
+  // path apply the same kind of fix every predicted_fix_spacing_m of travel
+  // (zero innovation: the plan is the mean) with standard deviations
+  // predicted_fix_stddev_m / _rad; otherwise the predicted robot covariance
+  // would grow like dead reckoning, which the real filter never does.
+  // 0: no fixes (the filter's own model).
+  double predicted_fix_spacing_m = 0.0;
+  double predicted_fix_stddev_m = 0.05;
+  double predicted_fix_stddev_rad = 1.0 * M_PI / 180.0;
   double max_view_angle_rad = 75.0 * M_PI / 180.0;
   double min_tag_size_px = 12.0;
 

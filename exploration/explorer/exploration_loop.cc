@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <deque>
+#include <limits>
 
 #include "estimation/geometry/error.h"
 #include "estimation/geometry/pose3.h"
@@ -43,12 +44,17 @@ void Feed(const RunLog& log, size_t* next, Explorer* explorer) {
 // Drives back along the robot's true path (the run log's ground truth, as a
 // controller retracing its odometry would) for up to 'distance_m'; returns
 // the distance driven. A refused segment ends the retreat where it stopped.
-double Retreat(double distance_m, sim::Simulator* sim) {
+// '*cursor' is where along the log the previous retreat ended (npos: none
+// since the robot last got somewhere): a second retreat in a row goes on
+// back from there instead of retracing the first one into the pocket.
+double Retreat(double distance_m, sim::Simulator* sim, size_t* cursor) {
   const std::vector<TruePose>& truth = sim->log().true_poses;
   std::vector<Waypoint> back;
   double along = 0.0;
   Eigen::Vector2d last = sim->true_pose().translation();
-  for (size_t i = truth.size(); i-- > 0 && along < distance_m;) {
+  size_t i = std::min(*cursor, truth.size());
+  while (i > 0 && along < distance_m) {
+    --i;
     const Eigen::Vector2d p = truth[i].pose_map_robot.translation();
     const double step = (p - last).norm();
     if (step < 0.2) continue;
@@ -56,6 +62,7 @@ double Retreat(double distance_m, sim::Simulator* sim) {
     last = p;
     back.push_back({p, std::nullopt});
   }
+  *cursor = i;
   const double before = sim->distance_travelled_m();
   try {
     sim->DrivePath(back);
@@ -215,6 +222,7 @@ LoopResult RunExploration(const World& world, sim::Simulator* sim, Explorer* exp
   Feed(sim->log(), &next, explorer);
 
   int failures = 0;
+  size_t retreat_cursor = std::numeric_limits<size_t>::max();
   while (true) {
     if (options.stop != nullptr && options.stop->load()) {
       result.stop_reason = "interrupted";
@@ -265,40 +273,44 @@ LoopResult RunExploration(const World& world, sim::Simulator* sim, Explorer* exp
     }
     const double distance_before = sim->distance_travelled_m();
     const double yaw_before = sim->true_pose().yaw;
-    bool failed = false, refused = false;
+    bool failed = false, refused = false, moved = false;
     try {
       try {
         sim->DrivePath(waypoints);
       } catch (const InputError& e) {
-        failed = refused = true;  // the segment into a wall was refused; what was driven stays
+        failed = true;  // the segment was refused; what was driven stays
         record.execution_error = e.what();
+        refused = record.execution_error.find("leaves free space") != std::string::npos;
       }
       Feed(sim->log(), &next, explorer);
+      record.driven_m = sim->distance_travelled_m() - distance_before;
+      // An action that moved the robot neither along nor around is not worth
+      // choosing again (the goal is where the robot already is).
+      moved = record.driven_m > 0.05 ||
+              std::abs(NormalizeAngle(sim->true_pose().yaw - yaw_before)) > 0.05;
+      if (!moved) {
+        failed = true;
+        if (record.execution_error.empty()) record.execution_error = "the robot did not move";
+      }
+      if (moved) retreat_cursor = std::numeric_limits<size_t>::max();
+      if (refused && !moved && options.retreat_m > 0.0) {
+        const double backed = Retreat(options.retreat_m, sim, &retreat_cursor);
+        Feed(sim->log(), &next, explorer);
+        char note[64];
+        std::snprintf(note, sizeof(note), "; backed up %.2f m the way it came", backed);
+        record.execution_error += note;
+      }
     } catch (const std::exception& e) {
       // Anything else ends the loop; the decision is still reported.
       record.execution_error = e.what();
       if (options.on_decision) options.on_decision(record);
       throw;
     }
-    record.driven_m = sim->distance_travelled_m() - distance_before;
-    // An action that moved the robot neither along nor around is not worth
-    // choosing again (the goal is where the robot already is).
-    const bool moved = record.driven_m > 0.05 ||
-                       std::abs(NormalizeAngle(sim->true_pose().yaw - yaw_before)) > 0.05;
-    if (!moved) {
-      failed = true;
-      if (record.execution_error.empty()) record.execution_error = "the robot did not move";
-    }
-    if (refused && !moved && options.retreat_m > 0.0) {
-      const double backed = Retreat(options.retreat_m, sim);
-      Feed(sim->log(), &next, explorer);
-      char note[64];
-      std::snprintf(note, sizeof(note), "; backed up %.2f m the way it came", backed);
-      record.execution_error += note;
-    }
     if (options.on_decision) options.on_decision(record);
     if (failed) {
-      explorer->ReportUnreachable(a.goal);
+      // A plan made with less than the robot's radius may fail where the
+      // robot cannot pass; its goal may still be reachable.
+      if (!d.below_robot_radius) explorer->ReportUnreachable(a.goal);
       if (++failures >= options.max_consecutive_failures) {
         result.stop_reason = "the robot could not follow " + std::to_string(failures) +
                              " plans in a row (estimate far from the truth)";

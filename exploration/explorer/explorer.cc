@@ -14,6 +14,13 @@ camnet::CameraNetworkEkfOptions EkfOptionsFor(const ExplorerOptions& o) {
   if (o.ekf_motion == ExplorerOptions::EkfMotion::kRbpfCorrected) {
     for (size_t i = 0; i < 4; ++i) e.odometry_noise.alphas[i] = o.corrected_motion_alphas[i];
   }
+  if (o.ekf_motion == ExplorerOptions::EkfMotion::kRbpfFix) {
+    // Predicted paths get the fixes the real filter gets (one per RBPF
+    // update, at the floor: the particles' future spread is not known).
+    e.predicted_fix_spacing_m = o.rbpf.linear_update_m;
+    e.predicted_fix_stddev_m = o.rbpf_fix_floor_m;
+    e.predicted_fix_stddev_rad = o.rbpf_fix_floor_rad;
+  }
   return e;
 }
 }  // namespace
@@ -161,6 +168,7 @@ Decision Explorer::Decide() {
   std::unique_ptr<planning::CostMap> costmap;
   std::unique_ptr<planning::CostField> field;
   std::string planning_note;
+  bool below_radius = false;
   try {
     costmap = std::make_unique<planning::CostMap>(map, options_.costmap);
     field = std::make_unique<planning::CostField>(*costmap, state.robot.translation());
@@ -171,7 +179,8 @@ Decision Explorer::Decide() {
     // the robot can get out; the next decision has the margin again
     // (move_base's recovery similarly clears the costmap).
     // If the estimate puts the robot closer to a wall than its own radius
-    // (a wall mapped a few centimetres off), half the radius gets it out.
+    // (a wall mapped a few centimetres off), half the radius gets it out;
+    // such a decision is marked (Decision::below_robot_radius).
     const double bare = options_.recovery_robot_radius_m;
     const auto boxed = [&](const planning::CostMap& c, const planning::CostField& f) {
       return !c.Traversable(c.WorldToCell(state.robot.translation())) ||
@@ -184,13 +193,15 @@ Decision Explorer::Decide() {
         auto c = std::make_unique<planning::CostMap>(map, o);
         auto f = std::make_unique<planning::CostField>(*c, state.robot.translation());
         if (f->cells_reached() > field->cells_reached()) {
+          const bool lethal =
+              !costmap->Traversable(costmap->WorldToCell(state.robot.translation()));
           costmap = std::move(c);
           field = std::move(f);
-          planning_note =
-              radius == bare
-                  ? " (planned with the bare robot radius: the robot stood inside the margin)"
-                  : " (planned with half the robot radius: the estimate put the robot next to a "
-                    "wall)";
+          below_radius = radius < bare;
+          planning_note = std::string(" (planned with ") +
+                          (below_radius ? "half the robot radius" : "the bare robot radius") +
+                          (lethal ? ": the robot stood inside the margin)"
+                                  : ": the margin left the robot almost no room)");
         }
         if (!boxed(*costmap, *field)) break;
       }
@@ -252,6 +263,7 @@ Decision Explorer::Decide() {
                             options_.candidates.min_goal_distance_m;
   decision = strategy_->Decide(ctx);
   decision.reason += planning_note;
+  decision.below_robot_radius = below_radius;
   if (decision.done && boxed_in) {
     decision.stuck = true;
     decision.reason =

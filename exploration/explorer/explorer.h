@@ -100,12 +100,13 @@ struct ExplorerOptions {
   //  - kRbpfFix (default): wheel odometry as the motion input (the world's
   //    odometry noise), and after every RBPF update an absolute fix of the
   //    robot's pose, the particles' weighted mean with their weighted
-  //    covariance, floored at rbpf_fix_floor_m / rbpf_fix_floor_rad
-  //    (CameraNetworkEkf::UpdateRobotPose). The EKF's robot covariance then
-  //    follows the RBPF's spread instead of shrinking to what a near-exact
-  //    motion input claims: with kRbpfCorrected about half of all real
-  //    detections failed the gate (hospital runs; the RBPF's pose is a few
-  //    centimetres off and jumps when the best particle changes).
+  //    covariance plus rbpf_fix_floor_m / rbpf_fix_floor_rad in quadrature
+  //    (CameraNetworkEkf::UpdateRobotPose; a collapsed particle set is not
+  //    centimetre-exact). Predicted paths get one such fix per RBPF update. The EKF's robot
+  //    covariance then follows the RBPF's spread instead of shrinking to what a near-exact motion
+  //    input claims: with kRbpfCorrected about half of all real detections failed the gate
+  //    (hospital runs; the RBPF's pose is a few centimetres off and jumps when the best particle
+  //    changes).
   //  - kRbpfCorrected: the RBPF's corrected pose (best particle at its last
   //    update plus the odometry since; what `sightline calibrate
   //    --trajectory` does offline) as the motion input, with its own small
@@ -128,7 +129,10 @@ std::vector<camnet::NetworkCamera> NetworkCamerasOf(const World& world);
 
 class Explorer {
  public:
-  // Throws InputError for invalid options, an unknown strategy or cameras
+  // 'initial_pose_map_robot' is where the robot starts in the map; the
+  // odometry must start there too (the RBPF works in the odometry's frame
+  // and its pose fixes the EKF's map-frame robot). Throws InputError for
+  // invalid options, an unknown strategy or cameras
   // the EKF rejects.
   Explorer(const ExplorerOptions& options, const TargetModel& target,
            const std::vector<camnet::NetworkCamera>& cameras, const Pose2& initial_pose_map_robot,

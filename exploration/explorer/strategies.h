@@ -60,6 +60,10 @@ struct Decision {
   // stands, even planned with the bare robot radius), not because the
   // strategy finished.
   bool stuck = false;
+  // Planned with less than the robot's radius (a recovery: the estimate put
+  // the robot next to a wall). The plan may graze what the robot cannot
+  // pass, so a failure to follow it says nothing about its goal.
+  bool below_robot_radius = false;
   std::string reason;  // why this action, or why exploration ended
   std::vector<CandidateAction> candidates;
   int chosen = -1;  // index into candidates

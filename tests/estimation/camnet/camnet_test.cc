@@ -386,11 +386,19 @@ TEST(CameraNetworkEkfTest, ARobotPoseFixIsAKalmanUpdateOfTheWholeState) {
     ekf.Predict(odom, next);
     odom = next;
   }
+  // A camera update moves the robot off the centre of the rigid motions
+  // (only Predict recentres), so the fix's additive -> invariant map is not
+  // the identity.
+  const Pose2 seen_from = odom * Pose2(0.03, -0.02, 0.0);
+  ASSERT_EQ(ekf.Update("wall", Observe(scene.target, scene.k, scene.camera, seen_from, nullptr, 0))
+                .outcome,
+            DetectionOutcome::kUpdated);
   const Pose2 x = ekf.pose_map_robot();
   const Eigen::Matrix3d p = ekf.robot_covariance();
   const Pose3 camera_before = ekf.camera_pose("wall");
   const double camera_trace_before = ekf.CameraMapUncertainty().trace;
-  const Pose2 z(x.x + 0.04, x.y - 0.03, x.yaw);
+  // The yaw innovation crosses +-pi when the robot heads near pi.
+  const Pose2 z(x.x + 0.04, x.y - 0.03, NormalizeAngle(x.yaw + 0.02));
   const Eigen::Matrix3d r = Eigen::Vector3d(0.03 * 0.03, 0.02 * 0.02, 0.01 * 0.01).asDiagonal();
   ekf.UpdateRobotPose(z, r);
 
@@ -400,11 +408,14 @@ TEST(CameraNetworkEkfTest, ARobotPoseFixIsAKalmanUpdateOfTheWholeState) {
   EXPECT_LT((ekf.robot_covariance() - expected_p).cwiseAbs().maxCoeff(),
             0.02 * expected_p.cwiseAbs().maxCoeff());
   const Eigen::Vector3d expected_x =
-      x.vector() + p * (p + r).inverse() * Eigen::Vector3d(z.x - x.x, z.y - x.y, 0.0);
+      x.vector() +
+      p * (p + r).inverse() * Eigen::Vector3d(z.x - x.x, z.y - x.y, NormalizeAngle(z.yaw - x.yaw));
   const Pose2 after = ekf.pose_map_robot();
-  EXPECT_NEAR(after.x, expected_x.x(), 1e-9);
-  EXPECT_NEAR(after.y, expected_x.y(), 1e-9);
-  EXPECT_NEAR(NormalizeAngle(after.yaw - expected_x.z()), 0.0, 1e-9);
+  // To first order (the invariant retraction turns about the centre).
+  EXPECT_NEAR(after.x, expected_x.x(), 2e-4);
+  EXPECT_NEAR(after.y, expected_x.y(), 2e-4);
+  EXPECT_NEAR(NormalizeAngle(after.yaw - expected_x.z()), 0.0, 1e-6);
+  EXPECT_GT(std::abs(NormalizeAngle(after.yaw - x.yaw)), 1e-3);
   EXPECT_LT(ekf.RobotUncertainty().trace, r.trace());
   EXPECT_GT((ekf.camera_pose("wall").translation() - camera_before.translation()).norm(), 1e-4);
   EXPECT_LT(ekf.CameraMapUncertainty().trace, camera_trace_before);
@@ -413,12 +424,15 @@ TEST(CameraNetworkEkfTest, ARobotPoseFixIsAKalmanUpdateOfTheWholeState) {
 
   // Bad fixes are refused with a reason and leave the state alone.
   const Pose2 kept = ekf.pose_map_robot();
+  const Eigen::MatrixXd kept_p = ekf.covariance();
   EXPECT_TRUE(testing::ThrowsInputError(
       [&] { ekf.UpdateRobotPose(Pose2(std::nan(""), 0.0, 0.0), r); }, {"non-finite"}));
   Eigen::Matrix3d bad = r;
   bad(0, 0) = -1.0;
   EXPECT_TRUE(testing::ThrowsInputError([&] { ekf.UpdateRobotPose(z, bad); }, {"positive"}));
   EXPECT_EQ(ekf.pose_map_robot().x, kept.x);
+  EXPECT_EQ(ekf.pose_map_robot().yaw, kept.yaw);
+  EXPECT_EQ((ekf.covariance() - kept_p).cwiseAbs().maxCoeff(), 0.0);
 }
 
 // The gain of predicted detections along a straight path from 5 m behind the
