@@ -435,6 +435,37 @@ TEST(CameraNetworkEkfTest, ARobotPoseFixIsAKalmanUpdateOfTheWholeState) {
   EXPECT_EQ((ekf.covariance() - kept_p).cwiseAbs().maxCoeff(), 0.0);
 }
 
+// With predicted pose fixes (another estimator fixing the robot every half
+// metre online) the robot's predicted covariance along a path stays near the
+// fix instead of growing like dead reckoning.
+TEST(CameraNetworkEkfTest, PredictedFixesBoundTheRobotsPredictedCovariance) {
+  Scene scene;
+  scene.options.odometry_noise.alphas = {0.05, 0.01, 0.05, 0.01};
+  const auto after_path = [&](double fix_spacing_m) {
+    CameraNetworkEkfOptions o = scene.options;
+    o.predicted_fix_spacing_m = fix_spacing_m;
+    CameraNetworkEkf ekf(o, scene.target, {{"wall", scene.k, 8.0}}, Pose2(0.0, 0.0, M_PI));
+    PlannedPath p;  // 20 m away from the camera, which never sees it
+    for (int i = 0; i <= 40; ++i) p.poses_map_robot.emplace_back(-0.5 * i, 0.0, M_PI);
+    std::unique_ptr<Belief> b = ekf.Clone();
+    Rng rng(1);
+    b->IntegratePredictedObservations(p, rng);
+    return static_cast<const CameraNetworkEkf&>(*b).robot_covariance();
+  };
+  const Eigen::Matrix3d free_running = after_path(0.0), fixed = after_path(0.5);
+  // Without fixes the trace reaches 2.7 (m^2 and rad^2) after 20 m; with
+  // them the position variance stays below the fix's 2 (5 cm)^2.
+  EXPECT_GT(free_running.trace(), 1.0);
+  EXPECT_LT(fixed(0, 0) + fixed(1, 1), 2.0 * 0.05 * 0.05);
+  CameraNetworkEkfOptions bad = scene.options;
+  bad.predicted_fix_stddev_m = 0.0;
+  EXPECT_TRUE(testing::ThrowsInputError(
+      [&] {
+        CameraNetworkEkf(bad, scene.target, {{"wall", scene.k, 8.0}}, kFirstView);
+      },
+      {"predicted_fix"}));
+}
+
 // The gain of predicted detections along a straight path from 5 m behind the
 // first view (after driving there on odometry alone) back to 'goal'; with
 // 'gated' > 0 the camera first rejects that many detections (corners 40 px
