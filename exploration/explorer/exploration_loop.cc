@@ -308,9 +308,11 @@ LoopResult RunExploration(const World& world, sim::Simulator* sim, Explorer* exp
     }
     if (options.on_decision) options.on_decision(record);
     if (failed) {
-      // A plan made with less than the robot's radius may fail where the
-      // robot cannot pass; its goal may still be reachable.
-      if (!d.below_robot_radius) explorer->ReportUnreachable(a.goal);
+      // A plan made with less than the robot's radius may be refused where
+      // the robot cannot pass; its goal may still be reachable. A goal the
+      // robot did not move towards at all is remembered either way (it is
+      // where the robot stands).
+      if (!(d.below_robot_radius && refused)) explorer->ReportUnreachable(a.goal);
       if (++failures >= options.max_consecutive_failures) {
         result.stop_reason = "the robot could not follow " + std::to_string(failures) +
                              " plans in a row (estimate far from the truth)";
