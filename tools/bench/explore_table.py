@@ -1,0 +1,43 @@
+#!/usr/bin/env python3
+"""One Markdown table of `sightline explore` runs: distance, finished, explored
+and observed fractions, map error, the largest pose error over the decisions,
+cameras, camera median error, gated / updated detections and the median
+decision time (summary.json and decisions.csv of each run).
+
+Usage: tools/bench/explore_table.py DIR [DIR...]
+  (each DIR an `explore --out` directory; rows in the order given)
+"""
+import csv
+import json
+import sys
+
+
+def row(d):
+    s = json.load(open(d + "/summary.json"))
+    dec = list(csv.DictReader(open(d + "/decisions.csv")))
+    max_pose = max((float(x["pose_error_m"]) for x in dec), default=0.0)
+    times = sorted(float(x["decision_seconds"]) for x in dec)
+    median = times[len(times) // 2] if times else 0.0
+    u = s.get("detection_updates", {})
+    finished = "yes" if s["finished"] else "no: " + s["stop_reason"]
+    name = s["strategy"] + (" alpha %g" % s["alpha"] if s["strategy"] == "infogain" else "")
+    return (f"| {s['seed']} | {name} | {s['distance_m']:.0f} m | {finished} | "
+            f"{100 * s['explored_fraction']:.1f} / {100 * s['observed_fraction']:.1f} % | "
+            f"{100 * s['map_error']:.2f} % | {max_pose:.2f} m | "
+            f"{s['cameras_mapped']} / {s['cameras_total']} | "
+            f"{s['camera_median_error_m']:.3f} m / {s['camera_median_error_deg']:.2f} deg | "
+            f"{u.get('gated', 0)} / {u.get('updated', 0)} | {median:.2f} s |")
+
+
+def main(dirs):
+    print("| seed | strategy | distance | finished | explored / observed | map error | "
+          "max pose error | cameras | camera median | gated / updated | decision time (median) |")
+    print("|---:|---|---:|---|---:|---:|---:|---:|---|---:|---:|")
+    for d in dirs:
+        print(row(d))
+
+
+if __name__ == "__main__":
+    if len(sys.argv) < 2:
+        sys.exit(__doc__)
+    main(sys.argv[1:])
