@@ -317,6 +317,22 @@ void CameraNetworkEkf::JosephUpdate(const Eigen::MatrixXd& h_full, const Eigen::
   Symmetrize(&covariance_);
 }
 
+void CameraNetworkEkf::RetractOtherStates(const Eigen::VectorXd& delta, const MappedCamera* skip) {
+  for (std::vector<PendingView>& views : pending_) {
+    for (PendingView& v : views) {
+      v.pose_map_robot = Abs(
+          RetractRobot(Rel(v.pose_map_robot, centre_), delta.segment<kRobotDim>(v.clone_offset)),
+          centre_);
+    }
+  }
+  for (MappedCamera& c : mapped_) {
+    if (&c == skip) continue;
+    c.pose_map_camera =
+        Abs(RetractCamera(Rel(c.pose_map_camera, centre_), delta.segment<kCameraDim>(c.offset)),
+            centre_);
+  }
+}
+
 void CameraNetworkEkf::UpdateRobotPose(const Pose2& z, const Eigen::Matrix3d& r_additive) {
   if (!z.IsFinite()) throw InputError("robot pose fix: non-finite pose");
   const Eigen::LLT<Eigen::Matrix3d> r_llt(r_additive);
@@ -337,18 +353,7 @@ void CameraNetworkEkf::UpdateRobotPose(const Pose2& z, const Eigen::Matrix3d& r_
   const Eigen::MatrixXd gain = llt.solve(pht.transpose()).transpose();  // n x 3
   const Eigen::VectorXd delta = gain * innovation;
   robot_ = Abs(RetractRobot(rel, delta.head<kRobotDim>()), centre_);
-  for (std::vector<PendingView>& views : pending_) {
-    for (PendingView& v : views) {
-      v.pose_map_robot = Abs(
-          RetractRobot(Rel(v.pose_map_robot, centre_), delta.segment<kRobotDim>(v.clone_offset)),
-          centre_);
-    }
-  }
-  for (MappedCamera& c : mapped_) {
-    c.pose_map_camera =
-        Abs(RetractCamera(Rel(c.pose_map_camera, centre_), delta.segment<kCameraDim>(c.offset)),
-            centre_);
-  }
+  RetractOtherStates(delta, nullptr);
   // With H = [I 0] and the optimal gain, P+ = P - K S K^T = P - K (P H^T)^T:
   // O(n^2) instead of the Joseph form's O(n^3), which matters because
   // predicted paths apply a fix every half metre (predicted_fix_spacing_m).
@@ -509,19 +514,8 @@ UpdateReport CameraNetworkEkf::Update(const std::string& camera_id,
   // The posterior: every state moves by its part of delta; the covariance
   // takes the Jacobian and gain of the last linearization.
   robot_ = robot_i;
-  for (std::vector<PendingView>& views : pending_) {
-    for (PendingView& v : views) {
-      v.pose_map_robot = Abs(
-          RetractRobot(Rel(v.pose_map_robot, centre_), delta.segment<kRobotDim>(v.clone_offset)),
-          centre_);
-    }
-  }
-  for (MappedCamera& c : mapped_) {
-    c.pose_map_camera = &c == &mapped ? camera_i
-                                      : Abs(RetractCamera(Rel(c.pose_map_camera, centre_),
-                                                          delta.segment<kCameraDim>(c.offset)),
-                                            centre_);
-  }
+  RetractOtherStates(delta, &mapped);
+  mapped.pose_map_camera = camera_i;
   JosephUpdate(h_full, gain, variance);
   ++mapped.detections;
   ++num_updates_;

@@ -375,6 +375,9 @@ class CameraNetworkEkf : public Belief {
   UpdateReport Initialize(int network_index, const Measurement& m, const std::vector<int>& tag_ids,
                           const std::vector<TagObservation>& tags);
   void JosephUpdate(const Eigen::MatrixXd& h_full, const Eigen::MatrixXd& gain, double variance);
+  // Moves the pending views' robot clones and the mapped cameras (all but
+  // 'skip') by their parts of the correction 'delta'.
+  void RetractOtherStates(const Eigen::VectorXd& delta, const MappedCamera* skip);
   // The tags of the target camera 'mapped' would see from 'robot', with
   // their corners as the estimated camera predicts them.
   Measurement PredictedMeasurement(const MappedCamera& mapped, const Pose2& robot) const;
