@@ -1,6 +1,8 @@
 #include "exploration/planning/frontiers.h"
 
+#include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
 #include <limits>
 #include <optional>
@@ -34,6 +36,54 @@ bool IsFrontierCell(const grid::OccupancyGrid& grid, const CellIndex& c) {
   return !grid.IsKnown({c.x + 1, c.y}) || !grid.IsKnown({c.x - 1, c.y}) ||
          !grid.IsKnown({c.x, c.y + 1}) || !grid.IsKnown({c.x, c.y - 1});
 }
+
+namespace {
+
+// True when no occupied map cell lies on the segment (end cells included).
+bool OpenSegment(const grid::OccupancyGrid& grid, const Eigen::Vector2d& a,
+                 const Eigen::Vector2d& b) {
+  GridGeometry g;  // the grid's infinite raster: origin 0 (OccupancyGrid::WorldToCell)
+  g.resolution_m = grid.resolution_m();
+  bool open = true;
+  TraverseSegment(g, a, b, [&](const CellIndex& c) {
+    open = !grid.IsOccupied(c);
+    return open;
+  });
+  return open;
+}
+
+// Goal of a cluster none of whose cells the robot may occupy: the
+// traversable planning cell nearest to one of the cluster's cells, tried in
+// order of their distance to the centroid, whose straight
+// line to that cell crosses no wall of the map. Without that check a band of
+// free cells that pose noise left behind a wall (beam end points a cell or
+// two past a wall seen at a grazing angle) or inside an obstacle's unknown
+// interior gets a goal on the near side of the wall, from where the unknown
+// cells behind it can never be seen: the robot visited such "frontiers"
+// again and again (hospital runs, session 5).
+bool SeenFromNearby(const grid::OccupancyGrid& grid, const CostMap& costmap,
+                    const Eigen::Vector2d& centroid, const std::vector<Eigen::Vector2d>& cells,
+                    double search_radius, Eigen::Vector2d* goal) {
+  constexpr size_t kMaxTries = 16;  // bounds the cost on long clusters
+  std::vector<Eigen::Vector2d> order = cells;
+  const size_t n = std::min(order.size(), kMaxTries);
+  std::partial_sort(order.begin(), order.begin() + static_cast<std::ptrdiff_t>(n), order.end(),
+                    [&](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+                      return (a - centroid).squaredNorm() < (b - centroid).squaredNorm();
+                    });
+  order.resize(n);
+  for (const Eigen::Vector2d& p : order) {
+    const std::optional<CellIndex> near = costmap.NearestTraversable(p, search_radius);
+    if (!near) continue;
+    const Eigen::Vector2d g = costmap.CellCenter(*near);
+    if (!OpenSegment(grid, g, p)) continue;
+    *goal = g;
+    return true;
+  }
+  return false;
+}
+
+}  // namespace
 
 std::vector<FrontierCluster> FindFrontiers(const grid::OccupancyGrid& grid, const CostMap& costmap,
                                            const FrontierOptions& options) {
@@ -82,25 +132,21 @@ std::vector<FrontierCluster> FindFrontiers(const grid::OccupancyGrid& grid, cons
       cluster.centroid += cluster.cells.back();
     }
     cluster.centroid /= static_cast<double>(cells.size());
-    // Goal: the traversable frontier cell nearest the centroid, else the
-    // traversable planning cell nearest the frontier cell nearest it.
+    // Goal: the traversable frontier cell nearest the centroid, else one
+    // seen from nearby (SeenFromNearby).
     double best_traversable = std::numeric_limits<double>::infinity();
-    double best_any = best_traversable;
-    Eigen::Vector2d nearest_any = cluster.cells[0];
     bool found = false;
     for (const Eigen::Vector2d& p : cluster.cells) {
       const double d2 = (p - cluster.centroid).squaredNorm();
-      if (d2 < best_any) best_any = d2, nearest_any = p;
       if (d2 < best_traversable && costmap.Traversable(p)) {
         best_traversable = d2;
         cluster.goal = p;
         found = true;
       }
     }
-    if (!found) {
-      const std::optional<CellIndex> near = costmap.NearestTraversable(nearest_any, search_radius);
-      if (!near) continue;
-      cluster.goal = costmap.CellCenter(*near);
+    if (!found && !SeenFromNearby(grid, costmap, cluster.centroid, cluster.cells, search_radius,
+                                  &cluster.goal)) {
+      continue;
     }
     cluster.id = static_cast<int>(clusters.size());
     clusters.push_back(std::move(cluster));

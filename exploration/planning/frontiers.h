@@ -17,10 +17,13 @@
 //
 // Goal of a cluster: the frontier cell closest to the cluster's centroid
 // among those the robot centre may occupy (CostMap::Traversable); if none
-// is, the traversable planning cell nearest to the frontier cell closest to
-// the centroid, within robot radius + goal_search_margin_m; if there is none
-// either (a frontier seen through a gap the robot does not fit), the cluster
-// is dropped. Reachability from the robot is the caller's question
+// is, the traversable planning cell within robot radius +
+// goal_search_margin_m nearest to one of the frontier cells closest to the
+// centroid, whose straight line to that frontier cell crosses no occupied
+// map cell (a band of free cells left behind a wall by pose noise is not a
+// frontier the robot can look into from the other side); if there is none
+// either (a frontier seen through a gap the robot does not fit, or behind a
+// wall), the cluster is dropped. Reachability from the robot is the caller's question
 // (CostField::Reachable).
 #ifndef SIGHTLINE_EXPLORATION_PLANNING_FRONTIERS_H_
 #define SIGHTLINE_EXPLORATION_PLANNING_FRONTIERS_H_

@@ -152,6 +152,33 @@ TEST(FindFrontiers, GoalsAreTraversableOrTheClusterIsDropped) {
   EXPECT_EQ(FindFrontiers(grid, CostMap(grid, point), options).size(), 3u);
 }
 
+TEST(FindFrontiers, FreeCellsBehindAWallAreNoFrontierOfTheNearSide) {
+  // A room [0, 4] x [0, 4] whose right wall (x 4.0-4.1) has a band of free
+  // cells behind it (x 4.1-4.2, y 1-3), next to unknown space: what pose
+  // noise leaves where beams graze a wall. The room's cells 0.4 m from the
+  // band are within robot radius + margin, but the wall stands between: the
+  // unknown behind it cannot be seen from there, so there is no goal.
+  OccupancyMap map = Room(8.0, 4.0, {{4.0, 0.0, 4.1, 4.0}});
+  Draw(&map, {4.1, 0.0, 8.0, 4.0}, OccupancyMap::kUnknown);
+  Draw(&map, {4.11, 1.0, 4.2, 3.0}, 0);
+  const grid::OccupancyGrid grid = ToGrid(map);
+  FrontierOptions options;
+  options.min_cluster_size_m = 0.3;
+  EXPECT_TRUE(FindFrontiers(grid, CostMap(grid, {}), options).empty());
+  // The band is a frontier cluster: a point robot may stand in it.
+  CostMapOptions point;
+  point.robot_radius_m = 0.0;
+  const std::vector<FrontierCluster> band = FindFrontiers(grid, CostMap(grid, point), options);
+  ASSERT_EQ(band.size(), 1u);
+  EXPECT_GT(band[0].centroid.x(), 4.1);
+  // A gap in the wall next to the band lets the near side see it.
+  Draw(&map, {4.0, 1.8, 4.1, 2.2}, 0);
+  const grid::OccupancyGrid gap = ToGrid(map);
+  const std::vector<FrontierCluster> seen = FindFrontiers(gap, CostMap(gap, {}), options);
+  ASSERT_EQ(seen.size(), 1u);
+  EXPECT_LT(seen[0].goal.x(), 4.0);
+}
+
 TEST(FindFrontiers, EmptyGridHasNoneAndBadOptionsThrow) {
   const grid::OccupancyGrid grid = ToGrid(Room(2.0, 2.0));
   const CostMap costmap(grid, {});
