@@ -120,7 +120,7 @@ class InfoGainStrategy final : public Strategy {
     // The best action overall, the best exploration action (reachable
     // unknown area, Sec. V; optionally only one expecting at least
     // min_exploration_gain_nats) and the best of the others.
-    int best = -1, best_exploration = -1, best_final = -1;
+    int best = -1, best_exploration = -1, cheapest_exploration = -1, best_final = -1;
     for (size_t i = 0; i < c.size(); ++i) {
       const int k = static_cast<int>(i);
       const auto better = [&](int other) {
@@ -130,6 +130,10 @@ class InfoGainStrategy final : public Strategy {
       if (exploration && c[i].gain->total_nats < options_.min_exploration_gain_nats) continue;
       if (better(best)) best = k;
       if (exploration && better(best_exploration)) best_exploration = k;
+      if (exploration && (cheapest_exploration < 0 ||
+                          c[i].cost < c[static_cast<size_t>(cheapest_exploration)].cost)) {
+        cheapest_exploration = k;
+      }
       if (!exploration && better(best_final)) best_final = k;
     }
     if (best_exploration >= 0) {
@@ -142,19 +146,28 @@ class InfoGainStrategy final : public Strategy {
         return Choose(ctx, best, "highest expected utility");
       }
       consecutive_revisits_ = 0;
+      if (worth_it) {
+        // Too many relocalization actions in a row: the exploration action
+        // with the highest expected utility (its gain is worth its cost or
+        // nearly so).
+        return Choose(ctx, best_exploration,
+                      std::to_string(options_.max_consecutive_revisits) +
+                          " relocalization actions in a row while unknown area is left: the "
+                          "best exploration action");
+      }
       // Nothing is worth its cost at this alpha, but unknown area is left.
       // Stachniss et al. adapt the weight of the cost to trigger exploration
-      // (Sec. V, below Eq. 21); here the trigger is direct: the exploration
-      // action with the highest expected utility at this alpha (the cheapest
-      // worthwhile frontier, not the largest gain). The same after too many
-      // relocalization actions in a row.
-      return Choose(ctx, best_exploration,
-                    worth_it ? std::to_string(options_.max_consecutive_revisits) +
-                                   " relocalization actions in a row while unknown area is "
-                                   "left: the best exploration action"
-                             : "no action worth its cost (best expected utility " +
-                                   std::to_string(b.utility) +
-                                   "); unknown area left: the best exploration action");
+      // (Sec. V, below Eq. 21) without saying which way. Here: the cheapest
+      // exploration action, the limit of Eq. 21 as the cost weight grows
+      // (Yamauchi's nearest frontier). Once no gain covers its cost, the
+      // largest predicted gains were the least reliable: taking the highest
+      // utility at this alpha drove the hospital runs (session 5, seed 1) on
+      // 30-40 m trips that predicted 10-30 nats, realized 0.2-0.7 nats of map
+      // entropy and 0.01-0.1 % of the area, in a tail of 800 m for the last
+      // 5 % of the area.
+      return Choose(ctx, cheapest_exploration,
+                    "no action worth its cost (best expected utility " + std::to_string(b.utility) +
+                        "); unknown area left: the nearest frontier");
     }
     // Sec. V: with the map complete only the pose uncertainty can still
     // improve; those actions compete, and a bounded number of them run.

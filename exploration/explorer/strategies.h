@@ -5,9 +5,10 @@
 //    2005, Eq. 21-22), E[I] summed over both filters through the Belief
 //    interface (information_gain.h). While reachable unknown area is left
 //    (an exploration action, optionally one expecting at least
-//    min_exploration_gain_nats) and no action has a positive utility, the best exploration action
-//    (the cost weight lowered to trigger exploration, their Sec. V), and so after
-//    max_consecutive_revisits non-exploration actions in a row. Termination (Sec. V): once no
+//    min_exploration_gain_nats) and no action has a positive utility, the cheapest exploration
+//    action (the cost weight adapted to trigger exploration, their Sec. V: its limit as the
+//    weight grows); after max_consecutive_revisits non-exploration actions in a row, the
+//    exploration action with the highest utility. Termination (Sec. V): once no
 //    reachable unknown area is left, only pose-improving actions compete, and exploration ends when
 //    none has a positive expected utility (or after max_final_actions of them).
 //  - nearest-frontier: the cheapest exploration action (Yamauchi 1997).
