@@ -38,6 +38,11 @@ constexpr double kRoomSpacingM = 10.0;
 constexpr double kRoomWidthM = 4.0;
 constexpr double kRoomDepthM = 3.0;
 constexpr double kDoorWidthM = 1.0;
+// Door recesses of the loop world.
+constexpr double kRecessWidthM = 1.0;
+constexpr double kRecessDepthM = 0.4;
+// Recesses keep this far from the inner block's corners, m.
+constexpr double kRecessCornerClearanceM = 2.0;
 
 struct Rect {
   double x0, y0, x1, y1;
@@ -182,10 +187,45 @@ std::vector<WallMount> CorridorMounts(const GeneratedWorldOptions& o) {
   return mounts;
 }
 
-// A ring corridor: the rectangle (0, 0)-(L, H) minus its interior block.
+// A ring corridor: the rectangle (0, 0)-(L, H) minus its interior block,
+// with door recesses (GeneratedWorldOptions::loop_recess_spacing_m).
 std::vector<Rect> LoopRects(const GeneratedWorldOptions& o) {
   const double w = o.corridor_width_m, l = o.length_m, h = o.loop_height_m;
-  return {{0.0, 0.0, l, w}, {0.0, h - w, l, h}, {0.0, 0.0, w, h}, {l - w, 0.0, l, h}};
+  std::vector<Rect> rects = {
+      {0.0, 0.0, l, w}, {0.0, h - w, l, h}, {0.0, 0.0, w, h}, {l - w, 0.0, l, h}};
+  if (o.loop_recess_spacing_m <= 0.0) return rects;
+  // Each side: the corridor's span along its axis, and its outer and inner
+  // wall faces across it (a recess goes kRecessDepthM beyond the face; the
+  // extra 0.01 m joins it to the corridor's cells).
+  struct Side {
+    bool along_x;
+    double from, to;      // along the axis: the inner block's corners
+    double outer, inner;  // wall face coordinates across the axis
+  };
+  const double d = kRecessDepthM + 0.01;
+  const Side sides[4] = {{true, w, l - w, 0.0, w},
+                         {false, w, h - w, l, l - w},
+                         {true, w, l - w, h, h - w},
+                         {false, w, h - w, 0.0, w}};
+  int count = 0;
+  for (const Side& side : sides) {
+    const double span = side.to - side.from - 2.0 * kRecessCornerClearanceM;
+    if (span < kRecessWidthM) continue;
+    const int n = std::max(1, static_cast<int>(std::floor(span / o.loop_recess_spacing_m)) + 1);
+    for (int i = 0; i < n; ++i) {
+      const double c =
+          side.from + kRecessCornerClearanceM + (n == 1 ? 0.5 * span : span * i / (n - 1.0));
+      const bool outer = count++ % 2 == 0;
+      const double face = outer ? side.outer : side.inner;
+      // Outward from the corridor: away from the other wall.
+      const double sign = (outer ? side.outer - side.inner : side.inner - side.outer) > 0 ? 1 : -1;
+      const double a0 = c - 0.5 * kRecessWidthM, a1 = c + 0.5 * kRecessWidthM;
+      const double b0 = std::min(face - sign * 0.01, face + sign * d);
+      const double b1 = std::max(face - sign * 0.01, face + sign * d);
+      rects.push_back(side.along_x ? Rect{a0, b0, a1, b1} : Rect{b0, a0, b1, a1});
+    }
+  }
+  return rects;
 }
 
 std::vector<WallMount> LoopMounts(const GeneratedWorldOptions& o) {
@@ -254,6 +294,9 @@ bool GeneratedWorldOptions::IsValid(std::string* why) const {
       {wall_thickness_m, "wall_thickness_m"},
       {camera_spacing_m, "camera_spacing_m"},
       {camera_height_m, "camera_height_m"}};
+  if (!(loop_recess_spacing_m >= 0.0) || !std::isfinite(loop_recess_spacing_m)) {
+    return fail("loop_recess_spacing_m must be >= 0 and finite");
+  }
   for (const auto& [value, name] : sizes) {
     if (!(value > 0.0) || !std::isfinite(value)) {
       return fail(std::string(name) + " must be > 0 and finite");

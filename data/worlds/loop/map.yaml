@@ -1,7 +1,7 @@
 image: map.pgm
 mode: trinary
 resolution: 0.05
-origin: [-1.2, -1.2, 0]
+origin: [-1.65, -1.65, 0]
 negate: 0
 occupied_thresh: 0.65
 free_thresh: 0.196

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "frontends/io/path_file.h"
 #include "frontends/io/world_file.h"
@@ -46,17 +47,27 @@ RbpfOptions SmallFilter(int particles) {
 }
 
 TEST(RbpfMapper, CorrectsOdometryDriftOnTheLoop) {
-  const RunLog log = LoopRun(3, 4.0);
-  RbpfMapper mapper(SmallFilter(10), 1);
-  for (const LaserScan& s : log.scans) mapper.AddScan(s);
-  ASSERT_GT(mapper.num_updates(), 50);
-  const Pose2 estimate = mapper.particles()[mapper.BestParticleIndex()].pose;
-  const double odometry_error = FinalError(log, log.scans.back().pose_odom_robot);
-  const double slam_error = FinalError(log, estimate);
-  // Measured: odometry 3.97 m, RBPF 0.43 m (seed 3). The ring corridor's
-  // straight walls leave the along-corridor direction weakly constrained.
-  EXPECT_GT(odometry_error, 1.0) << "the test needs real drift";
-  EXPECT_LT(slam_error, 0.15 * odometry_error);
+  // Eight seeded drives around the ring with 4x the world's odometry noise:
+  // the final position error of the best particle against that of the
+  // odometry. One drive says little (a 10-particle filter may close the
+  // loop on a wrong hypothesis), so the median ratio is what is checked.
+  std::vector<double> ratios;
+  for (uint64_t seed = 1; seed <= 8; ++seed) {
+    const RunLog log = LoopRun(seed, 4.0);
+    RbpfMapper mapper(SmallFilter(10), 1);
+    for (const LaserScan& s : log.scans) mapper.AddScan(s);
+    ASSERT_GT(mapper.num_updates(), 50);
+    const Pose2 estimate = mapper.particles()[mapper.BestParticleIndex()].pose;
+    const double odometry_error = FinalError(log, log.scans.back().pose_odom_robot);
+    ASSERT_GT(odometry_error, 1.0) << "the test needs real drift (seed " << seed << ")";
+    ratios.push_back(FinalError(log, estimate) / odometry_error);
+  }
+  std::sort(ratios.begin(), ratios.end());
+  const double median = 0.5 * (ratios[3] + ratios[4]);
+  // Measured: odometry 4.0-15.6 m; median ratio 0.07 (worst 0.45) with the
+  // loop's door recesses, 0.14 (worst 0.61) on the plain ring, whose
+  // featureless sides leave the along-corridor position to the odometry.
+  EXPECT_LT(median, 0.12);
 }
 
 TEST(RbpfMapper, SameResultForAnyThreadCount) {
@@ -150,9 +161,14 @@ TEST(RbpfMapper, TrajectoryEntropyDropsWhenTheLoopIsClosed) {
   ASSERT_TRUE(returned);
   EXPECT_GT(blind_end, before_blind + 1.0);
   EXPECT_LT(after_return, blind_end - 0.5);
-  // Not asserted: the position error. Along this featureless corridor the
-  // scan matcher has no prior and slides (1.4 m here, dead reckoning 1.0 m);
-  // see "Known limitations" in README.md.
+  // Back at the start the position is right again. Measured: 0.04 m, dead
+  // reckoning 1.04 m; on the plain ring (no door recesses) the matcher slid
+  // along the featureless corridor and ended 1.4 m off (README.md, "Known
+  // limitations").
+  const double odometry_error = FinalError(log, log.scans.back().pose_odom_robot);
+  EXPECT_GT(odometry_error, 0.5);
+  EXPECT_LT(FinalError(log, mapper.particles()[mapper.BestParticleIndex()].pose),
+            0.3 * odometry_error);
 }
 
 TEST(RbpfMapper, RejectsBadInput) {

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <utility>
 #include <vector>
 
 #include "tests/support/test_support.h"
@@ -82,6 +83,47 @@ TEST(WorldGenTest, LoopHasExactlyOneHole) {
   EXPECT_EQ(t.free_components, 1);
   EXPECT_EQ(t.holes, 1);
   EXPECT_EQ(world.name, "loop");
+}
+
+// Free runs along the line y = 'y' between the side corridors (x 2.5..37.5).
+std::vector<std::pair<double, double>> FreeRunsAlongX(const OccupancyMap& map, double y) {
+  std::vector<std::pair<double, double>> runs;
+  bool in = false;
+  for (double x = 2.5; x <= 37.5; x += 0.01) {
+    const bool f = map.IsFreeAt({x, y});
+    if (f && !in) runs.push_back({x, x});
+    if (f) runs.back().second = x;
+    in = f;
+  }
+  return runs;
+}
+
+TEST(WorldGenTest, LoopSidesHaveDoorRecessesAlternatelyInTheOuterAndInnerWall) {
+  GeneratedWorldOptions options;
+  options.kind = Kind::kLoop;
+  const World world = GenerateWorld(options);
+  // The bottom side (y 0..2): six recesses between the block's corners
+  // (x 4..36, 6.4 m apart), 1 m wide and 0.4 m deep, the first, third and
+  // fifth in the outer wall (y < 0), the others in the block's wall (y > 2).
+  const auto outer = FreeRunsAlongX(world.map, -0.3);
+  const auto inner = FreeRunsAlongX(world.map, 2.3);
+  ASSERT_EQ(outer.size(), 3u);
+  ASSERT_EQ(inner.size(), 3u);
+  const double centres[6] = {4.0, 10.4, 16.8, 23.2, 29.6, 36.0};
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_NEAR(0.5 * (outer[i].first + outer[i].second), centres[2 * i], 0.03);
+    EXPECT_NEAR(outer[i].second - outer[i].first, 1.0, 0.06);
+    EXPECT_NEAR(0.5 * (inner[i].first + inner[i].second), centres[2 * i + 1], 0.03);
+  }
+  EXPECT_TRUE(FreeRunsAlongX(world.map, -0.45).empty()) << "0.4 m deep";
+  // Plain walls on request.
+  options.loop_recess_spacing_m = 0.0;
+  const World plain = GenerateWorld(options);
+  EXPECT_TRUE(FreeRunsAlongX(plain.map, -0.3).empty());
+  EXPECT_TRUE(FreeRunsAlongX(plain.map, 2.3).empty());
+  options.loop_recess_spacing_m = -1.0;
+  EXPECT_TRUE(
+      testing::ThrowsInputError([&] { GenerateWorld(options); }, {"loop_recess_spacing_m"}));
 }
 
 TEST(WorldGenTest, CellValuesAndResolution) {
