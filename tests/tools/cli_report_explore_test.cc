@@ -5,7 +5,9 @@
 // action-kind table.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -244,6 +246,20 @@ TEST(StachnissReport, EntropyTimelineUtilitiesAndActionKinds) {
   const std::string md = ReadText(dir + "/report.md");
   EXPECT_NE(md.find("sightline report --suite stachniss2005"), std::string::npos);
   EXPECT_NE(md.find("Fig. 7"), std::string::npos);
+  // The comparison with the paper quotes the trajectory entropy's range from
+  // the timeline.
+  double lo = e.Num(0, "trajectory_entropy"), hi = lo;
+  for (size_t i = 0; i < e.rows.size(); ++i) {
+    lo = std::min(lo, e.Num(i, "trajectory_entropy"));
+    hi = std::max(hi, e.Num(i, "trajectory_entropy"));
+  }
+  const std::string key = "the trajectory entropy stays within ";
+  const size_t at = md.find(key);
+  ASSERT_NE(at, std::string::npos) << md;
+  double md_lo = 0.0, md_hi = 0.0;
+  ASSERT_EQ(std::sscanf(md.c_str() + at + key.size(), "%lf .. %lf", &md_lo, &md_hi), 2);
+  EXPECT_NEAR(md_lo, lo, 0.006);
+  EXPECT_NEAR(md_hi, hi, 0.006);
 }
 
 TEST(ExploreSuites, BadCommandLines) {

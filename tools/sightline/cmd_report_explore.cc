@@ -609,6 +609,47 @@ int RunStachniss2005(const ExploreSuiteArgs& a) {
     int closings = 0;
     for (const auto& r : entropy.rows) closings += r.back() == "loop_closing" ? 1 : 0;
     md << closings << " loop-closing action(s) chosen (marked in the figure).";
+    // What each closing did: trajectory entropy and the best particle's
+    // position error at its decision and at the next one (after driving it).
+    double largest_drop = 0.0;
+    for (size_t i = 0; i < info.records.size(); ++i) {
+      const exploration::CandidateAction* c = info.records[i].decision.choice();
+      if (c == nullptr || c->kind != exploration::ActionKind::kLoopClosing) continue;
+      const auto& b = info.records[i];
+      md << "\n\n- Loop closing at decision " << b.index << " (" << Fmt(b.time_s, "%.0f") << " s, "
+         << Fmt(b.distance_m, "%.0f") << " m): ";
+      if (i + 1 == info.records.size()) {
+        md << "the run ended with it.";
+        continue;
+      }
+      const auto& n = info.records[i + 1];
+      largest_drop = std::max(largest_drop, std::abs(b.trajectory_entropy - n.trajectory_entropy));
+      md << "trajectory entropy " << Fmt(b.trajectory_entropy, "%.2f") << " -> "
+         << Fmt(n.trajectory_entropy, "%.2f") << " nats, position error "
+         << Fmt(b.truth.pose_error_m, "%.2f") << " -> " << Fmt(n.truth.pose_error_m, "%.2f")
+         << " m.";
+    }
+    double h_min = f.trajectory_entropy, h_max = f.trajectory_entropy;
+    for (const auto& r : info.records) {
+      h_min = std::min(h_min, r.trajectory_entropy);
+      h_max = std::max(h_max, r.trajectory_entropy);
+    }
+    // Against the paper: their trajectory entropy climbs while the robot
+    // explores and falls sharply when the loop is closed.
+    md << "\n\nCompared with the paper (Fig. 5: the trajectory entropy climbs while the robot "
+          "explores and falls when it closes the loop): here the trajectory entropy stays within "
+       << Fmt(h_min, "%.2f") << " .. " << Fmt(h_max, "%.2f") << " nats";
+    if (closings > 0)
+      md << " and a closing changes it by at most " << Fmt(largest_drop, "%.2f") << " nats";
+    md << ", while the map entropy falls by " << Fmt(f.map_entropy - l.map_entropy, "%.1f")
+       << " nats.";
+    if (h_max - h_min < 1.0) {
+      md << " The trajectory term is flat because of the filter: exploration's RBPF uses the "
+            "Laplace proposal (a Gaussian at each particle's scan-matched pose, with the odometry "
+            "prior), which keeps the particles within centimetres of each other wherever the "
+            "laser sees walls, so the pose posterior does not spread as the paper's did; the map "
+            "term carries the choice of actions.";
+    }
   }
   md << "\n\n"
      << (figures.empty() ? "![entropy](fig5_entropy.png)\n\n" : "")
