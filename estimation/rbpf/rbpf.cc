@@ -207,14 +207,21 @@ UpdateReport RbpfMapper::AddScan(const LaserScan& scan) {
   // unknown are remembered (UnobservedMemory) and count less next time.
   const int best = BestParticleIndex();
   std::vector<Eigen::Vector2d> reached;
+  std::vector<double> depth_bins;
   const double area_before =
       predicting_ ? 0.0
                   : PredictedUnknownArea(particles_[best].map, scan,
-                                         particles_[best].pose * scan.pose_robot_laser(), &reached);
+                                         particles_[best].pose * scan.pose_robot_laser(), &reached,
+                                         &depth_bins);
   const double information_before = particles_[best].map.Information();
+  if (!predicting_) {
+    LearnUnknownFreePath(particles_[best].map, scan,
+                         particles_[best].pose * scan.pose_robot_laser());
+  }
   IntegrateScanIntoMaps(scan, scan.time_s);
   if (area_before > 0.0) {
-    learned_area_m2_ += area_before;
+    learned_depth_bins_m2_.resize(kDepthBins, 0.0);
+    for (size_t k = 0; k < kDepthBins; ++k) learned_depth_bins_m2_[k] += depth_bins[k];
     learned_information_ += particles_[best].map.Information() - information_before;
   }
   if (!predicting_ && !reached.empty()) {
@@ -406,27 +413,57 @@ class UnknownAreaCounter {
     y0_ = static_cast<int64_t>(std::floor(min.y() / cell_m));
     w_ = std::max<int64_t>(1, static_cast<int64_t>(std::floor(max.x() / cell_m)) - x0_ + 1);
     h_ = std::max<int64_t>(1, static_cast<int64_t>(std::floor(max.y() / cell_m)) - y0_ + 1);
-    marks_.assign(static_cast<size_t>(w_) * static_cast<size_t>(h_), 0);
+    slot_.assign(static_cast<size_t>(w_) * static_cast<size_t>(h_), -1);
   }
-  void Mark(const Eigen::Vector2d& p) {
+  // 'depth': how far into unknown space the beam was when it got here; a
+  // cell several beams reach keeps the smallest (beams from nearby
+  // viewpoints are stopped by the same unseen walls: their chances are
+  // taken as fully correlated; as independent, a 24 m corridor path counted
+  // its deep cells as surely seen, no better than without the fading).
+  void Mark(const Eigen::Vector2d& p, double depth) {
     const int64_t x = static_cast<int64_t>(std::floor(p.x() / cell_m_)) - x0_;
     const int64_t y = static_cast<int64_t>(std::floor(p.y() / cell_m_)) - y0_;
     if (x < 0 || y < 0 || x >= w_ || y >= h_) return;
-    uint8_t& m = marks_[static_cast<size_t>(y) * static_cast<size_t>(w_) + static_cast<size_t>(x)];
-    if (m != 0) return;
-    m = 1;
-    weighted_count_ += memory_ != nullptr ? memory_->Weight(p) : 1.0;
-    if (first_marks_ != nullptr) first_marks_->push_back(p);
+    int32_t& s = slot_[static_cast<size_t>(y) * static_cast<size_t>(w_) + static_cast<size_t>(x)];
+    if (s < 0) {
+      s = static_cast<int32_t>(cells_.size());
+      cells_.push_back({memory_ != nullptr ? memory_->Weight(p) : 1.0, kUnmarked});
+      if (first_marks_ != nullptr) first_marks_->push_back(p);
+    }
+    Cell& c = cells_[static_cast<size_t>(s)];
+    c.depth = std::min(c.depth, static_cast<float>(depth));
   }
-  double AreaM2() const { return weighted_count_ * cell_m_ * cell_m_; }
+  // The marked area, each cell weighted by the memory and by the chance
+  // exp(-depth / free_path_m) that a real beam gets that deep (free_path_m
+  // <= 0: fully).
+  double AreaM2(double free_path_m) const {
+    double sum = 0.0;
+    for (const Cell& c : cells_) {
+      sum += c.weight * (free_path_m > 0.0 ? std::exp(-c.depth / free_path_m) : 1.0);
+    }
+    return sum * cell_m_ * cell_m_;
+  }
+  // Adds the memory-weighted marked area (m^2) by depth bin of width bin_m
+  // (the last bin takes all deeper cells).
+  void AddDepthHistogram(double bin_m, std::vector<double>* bins) const {
+    for (const Cell& c : cells_) {
+      const size_t b = std::min(bins->size() - 1, static_cast<size_t>(c.depth / bin_m));
+      (*bins)[b] += c.weight * cell_m_ * cell_m_;
+    }
+  }
 
  private:
+  static constexpr float kUnmarked = std::numeric_limits<float>::infinity();
+  struct Cell {
+    double weight;  // UnobservedMemory
+    float depth;    // smallest depth a beam reached it at
+  };
   double cell_m_;
   const UnobservedMemory* memory_;
   std::vector<Eigen::Vector2d>* first_marks_;
   int64_t x0_ = 0, y0_ = 0, w_ = 1, h_ = 1;
-  std::vector<uint8_t> marks_;
-  double weighted_count_ = 0.0;
+  std::vector<int32_t> slot_;  // bitmap cell -> index into cells_, -1: unmarked
+  std::vector<Cell> cells_;
 };
 
 // Casts one predicted beam in 'map' (Stachniss et al. 2005, Eq. 20): the
@@ -434,27 +471,38 @@ class UnknownAreaCounter {
 // cell first (nothing can be said about its length) or nothing within
 // 'max_range_m'. From the first unknown cell on, the unknown cells it
 // crosses are marked in 'counter' up to 'max_range_m' or the first occupied
-// cell.
+// cell, with their depth into unknown space; the counter weighs each by the
+// probability that a real beam gets that deep, exp(-depth / free path) (a
+// beam stops in unknown space at an exponentially distributed depth,
+// RbpfMapper::UnknownFreePathM). Without that a long path's predicted beams swept
+// 8 m deep into every unknown region it passed, from many viewpoints, where
+// real beams stop at the walls inside: the hospital's predicted gains per
+// unit of new area were 2x the realized ones on short paths and 3.5-4.8x on
+// paths over 20 m (session 5). 'first_unknown_m' (optional) receives the
+// distance to the first unknown cell (NaN: none before the beam ended).
 double CastPredictedBeam(const grid::OccupancyGrid& map, const Eigen::Vector2d& origin,
-                         double angle, double max_range_m, UnknownAreaCounter* counter) {
+                         double angle, double max_range_m, UnknownAreaCounter* counter,
+                         double* first_unknown_m = nullptr) {
   // Exact cell traversal (Amanatides & Woo 1987): a beam never slips through
   // the corner between two diagonal wall cells into the unknown behind.
   const Eigen::Vector2d dir(std::cos(angle), std::sin(angle));
   GridGeometry g;
   g.resolution_m = map.resolution_m();
   double range = std::numeric_limits<double>::quiet_NaN();
-  bool in_unknown = false;
+  double entered = std::numeric_limits<double>::quiet_NaN();
   TraverseSegment(g, origin, origin + max_range_m * dir, [&](const CellIndex& c) {
     if (map.IsOccupied(c)) {
-      if (!in_unknown) range = std::max(0.0, (map.CellCenter(c) - origin).dot(dir));
+      if (std::isnan(entered)) range = std::max(0.0, (map.CellCenter(c) - origin).dot(dir));
       return false;
     }
     if (map.IsKnown(c)) return true;
+    const double along = (map.CellCenter(c) - origin).dot(dir);
+    if (std::isnan(entered)) entered = std::max(0.0, along);
     if (counter == nullptr) return false;
-    in_unknown = true;
-    counter->Mark(map.CellCenter(c));
+    counter->Mark(map.CellCenter(c), std::max(0.0, along - entered));
     return true;
   });
+  if (first_unknown_m != nullptr) *first_unknown_m = entered;
   return range;
 }
 
@@ -466,7 +514,16 @@ double RbpfMapper::LearnedInformationPerArea() const {
   // "statistics about the average change of map entropy introduced by
   // integrating a beam which reaches an unknown cell". Before enough
   // experience, the best map's mean information per observed area.
-  if (learned_area_m2_ >= 1.0) return learned_information_ / learned_area_m2_;
+  // The area is re-weighted with today's free path (the depth histogram of
+  // all calibration scans), so early scans taken before the free path was
+  // known count on the same footing as the predictions that use the rate.
+  double area = 0.0;
+  const double free_path = UnknownFreePathM();
+  for (size_t k = 0; k < learned_depth_bins_m2_.size(); ++k) {
+    const double depth = (static_cast<double>(k) + 0.5) * kDepthBinM;
+    area += learned_depth_bins_m2_[k] * (free_path > 0.0 ? std::exp(-depth / free_path) : 1.0);
+  }
+  if (area >= 1.0) return learned_information_ / area;
   if (particles_.empty()) return 0.0;
   const grid::OccupancyGrid& m = particles_[BestParticleIndex()].map;
   return m.KnownAreaM2() > 0.0 ? m.Information() / m.KnownAreaM2() : 0.0;
@@ -474,7 +531,8 @@ double RbpfMapper::LearnedInformationPerArea() const {
 
 double RbpfMapper::PredictedUnknownArea(const grid::OccupancyGrid& map, const LaserScan& scan,
                                         const Pose2& pose_map_laser,
-                                        std::vector<Eigen::Vector2d>* first_marks) const {
+                                        std::vector<Eigen::Vector2d>* first_marks,
+                                        std::vector<double>* depth_bins_m2) const {
   const double range = std::min(scan.max_range_m, options_.grid.max_integration_range_m);
   const Eigen::Vector2d o = pose_map_laser.translation();
   UnknownAreaCounter counter(o.array() - range, o.array() + range, options_.unknown_coverage_cell_m,
@@ -483,7 +541,40 @@ double RbpfMapper::PredictedUnknownArea(const grid::OccupancyGrid& map, const La
   for (size_t b = 0; b < scan.ranges_m.size(); b += stride) {
     CastPredictedBeam(map, o, pose_map_laser.yaw + scan.BeamAngle(b), range, &counter);
   }
-  return counter.AreaM2();
+  if (depth_bins_m2 != nullptr) {
+    depth_bins_m2->resize(kDepthBins, 0.0);
+    counter.AddDepthHistogram(kDepthBinM, depth_bins_m2);
+  }
+  return counter.AreaM2(UnknownFreePathM());
+}
+
+void RbpfMapper::LearnUnknownFreePath(const grid::OccupancyGrid& map, const LaserScan& scan,
+                                      const Pose2& pose_map_laser) {
+  // How deep the real beams got into what the map had as unknown: each beam
+  // that entered unknown space at d0 and returned a hit at r adds r - d0 of
+  // exposure and one stop; one that returned nothing within range adds
+  // range - d0 of exposure (censored). The maximum-likelihood mean of an
+  // exponential stopping depth is exposure / stops.
+  const double range = std::min(scan.max_range_m, options_.grid.max_integration_range_m);
+  const Eigen::Vector2d o = pose_map_laser.translation();
+  const size_t stride = static_cast<size_t>(std::max(1, options_.prediction_beam_step));
+  for (size_t b = 0; b < scan.ranges_m.size(); b += stride) {
+    double entered = std::numeric_limits<double>::quiet_NaN();
+    CastPredictedBeam(map, o, pose_map_laser.yaw + scan.BeamAngle(b), range, nullptr, &entered);
+    if (std::isnan(entered)) continue;
+    const double r = scan.ranges_m[b];
+    if (!(r > 0.0) || std::isnan(r)) continue;  // no reading (0: carries no information)
+    const bool hit = r < range;
+    if (hit && r <= entered) continue;  // stopped before the unknown (the map was wrong)
+    free_path_exposure_m_ += (hit ? r : range) - entered;
+    free_path_stops_ += hit ? 1 : 0;
+  }
+}
+
+double RbpfMapper::UnknownFreePathM() const {
+  // Before enough experience: no attenuation (every reached cell counts).
+  if (!options_.attenuate_unknown_beams || free_path_stops_ < kMinFreePathStops) return 0.0;
+  return std::max(options_.grid.resolution_m, free_path_exposure_m_ / free_path_stops_);
 }
 
 void RbpfMapper::IntegratePredictedObservations(const PlannedPath& path, Rng& rng) {
@@ -648,7 +739,8 @@ void RbpfMapper::PredictWithWeights(const PlannedPath& path, Rng& rng) {
     last_odometry_ = last_odometry_ * Between(previous, rel);
     previous = rel;
   }
-  predicted_unknown_information_ += counter.AreaM2() * LearnedInformationPerArea();
+  predicted_unknown_information_ +=
+      counter.AreaM2(UnknownFreePathM()) * LearnedInformationPerArea();
 }
 
 void RbpfMapper::PredictWithFullUpdates(const PlannedPath& path, Rng& rng) {
@@ -680,7 +772,7 @@ void RbpfMapper::PredictWithFullUpdates(const PlannedPath& path, Rng& rng) {
                                          laser.yaw + scan.BeamAngle(b), range, &counter);
       scan.ranges_m[b] = std::isfinite(r) ? r : 0.0;  // 0: carries no information
     }
-    if (AddScan(scan).updated) unknown_area += counter.AreaM2();
+    if (AddScan(scan).updated) unknown_area += counter.AreaM2(UnknownFreePathM());
   }
   predicting_ = false;
   predicted_unknown_information_ += unknown_area * LearnedInformationPerArea();

@@ -98,7 +98,11 @@ struct RbpfOptions {
   int prediction_beam_step = 3;          // beams of a predicted scan that are cast
   double prediction_update_m = 1.0;      // predicted updates along a path (>= linear_update_m)
   double unknown_coverage_cell_m = 0.2;  // cell of the unknown-area count
-  int threads = 0;                       // <= 0: all cores
+  // Predicted beams count an unknown cell at depth d into unknown space with
+  // exp(-d / UnknownFreePathM()), the mean depth real beams got there;
+  // false: every cell up to the range counts fully.
+  bool attenuate_unknown_beams = true;
+  int threads = 0;  // <= 0: all cores
 
   bool IsValid(std::string* why) const;
 };
@@ -191,10 +195,22 @@ class RbpfMapper : public Belief {
   // 'map', as predicted beams count it (every prediction_beam_step-th beam).
   // Cells weighted by UnobservedMemory; 'first_marks' (optional) receives a
   // point of each coarse cell counted.
+  // 'depth_bins_m2' (optional) receives the same area unweighted by depth,
+  // by depth into unknown space (kDepthBins bins of kDepthBinM, the last
+  // one open), for the calibration of LearnedInformationPerArea.
   double PredictedUnknownArea(const grid::OccupancyGrid& map, const LaserScan& scan,
                               const Pose2& pose_map_laser,
-                              std::vector<Eigen::Vector2d>* first_marks = nullptr) const;
+                              std::vector<Eigen::Vector2d>* first_marks = nullptr,
+                              std::vector<double>* depth_bins_m2 = nullptr) const;
+  static constexpr double kDepthBinM = 0.25;
+  static constexpr size_t kDepthBins = 80;
   const UnobservedMemory& unobserved_memory() const { return *unobserved_; }
+  // Mean depth a real beam gets into space the map had as unknown before
+  // its update (learned from the real scans, censored at the range), m; 0
+  // until kMinFreePathStops beams stopped there. Predicted beams count an
+  // unknown cell at depth d with exp(-d / this).
+  double UnknownFreePathM() const;
+  static constexpr int kMinFreePathStops = 50;
 
  private:
   void PredictWithWeights(const PlannedPath& path, Rng& rng);
@@ -205,6 +221,8 @@ class RbpfMapper : public Belief {
   std::vector<size_t> Resample(const std::vector<double>& w);
   static double NeffOf(const std::vector<double>& w);
   void IntegrateScanIntoMaps(const LaserScan& scan, double time_s);
+  void LearnUnknownFreePath(const grid::OccupancyGrid& map, const LaserScan& scan,
+                            const Pose2& pose_map_laser);
 
   RbpfOptions options_;
   ScanMatcher matcher_;
@@ -218,7 +236,10 @@ class RbpfMapper : public Belief {
   double predicted_unknown_information_ = 0.0;
   // LearnedInformationPerArea: sums over the real updates.
   double learned_information_ = 0.0;
-  double learned_area_m2_ = 0.0;
+  std::vector<double> learned_depth_bins_m2_;  // area by depth (PredictedUnknownArea)
+  // UnknownFreePathM: sums over the real updates.
+  double free_path_exposure_m_ = 0.0;
+  int free_path_stops_ = 0;
   bool predicting_ = false;                       // inside PredictWithFullUpdates
   std::shared_ptr<UnobservedMemory> unobserved_;  // copy on write (clones share it)
 };

@@ -190,6 +190,8 @@ int RunExplore(ExploreArgs args) {
       {"camera_median_error_deg", s.camera_median_error_rad * 180.0 / M_PI},
       {"map_entropy", explorer.rbpf().MapEntropy()},
       {"trajectory_entropy", explorer.rbpf().TrajectoryEntropy()},
+      {"unknown_information_nats_per_m2", explorer.rbpf().LearnedInformationPerArea()},
+      {"unknown_free_path_m", explorer.rbpf().UnknownFreePathM()},
       {"camera_entropy", explorer.ekf().CameraMapUncertainty().entropy_nats},
       {"detection_updates", explorer.detection_outcomes()},
       {"files",

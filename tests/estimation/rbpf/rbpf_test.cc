@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <memory>
 #include <vector>
 
 #include "frontends/io/path_file.h"
@@ -123,6 +125,62 @@ TEST(RbpfMapper, TrajectoryEntropyRisesWhenOnlyOdometryIsLeft) {
   ASSERT_EQ(mapper.num_updates(), 25);
   EXPECT_GT(entropy.back(), before + 1.0);
   EXPECT_GT(entropy.back(), entropy[entropy.size() / 2]);
+}
+
+// Predicted gain of a path against what driving it brought: the corridor
+// world (side rooms behind 1 m doors, 8 m laser), 6 m driven, then a 24 m
+// path down the corridor predicted on a clone and driven for real.
+struct GainCheck {
+  double predicted = 0.0, realized = 0.0, free_path_m = 0.0;
+};
+GainCheck PredictAndDrive(bool attenuate) {
+  World world = io::ReadWorldFile(testing::DataPath("worlds/corridor/world.yaml"));
+  world.cameras.clear();
+  sim::Simulator sim(world, {}, 2);
+  sim.DrivePath({{{7.0, 1.0}, {}}});
+  RbpfOptions o = SmallFilter(10);
+  o.attenuate_unknown_beams = attenuate;
+  RbpfMapper mapper(o, 3);
+  size_t fed = 0;
+  for (; fed < sim.log().scans.size(); ++fed) mapper.AddScan(sim.log().scans[fed]);
+  GainCheck g;
+  g.free_path_m = mapper.UnknownFreePathM();
+  const Pose2 from = mapper.particles()[mapper.BestParticleIndex()].pose;
+  PlannedPath path;
+  for (double d = 0.0; d <= 24.0; d += 0.25) path.poses_map_robot.push_back(from * Pose2(d, 0, 0));
+  const double before = mapper.Entropy();
+  std::unique_ptr<Belief> clone = mapper.Clone();
+  Rng rng(4);
+  clone->IntegratePredictedObservations(path, rng);
+  g.predicted = before - clone->Entropy();
+  sim.DrivePath({{{31.0, 1.0}, {}}});
+  for (; fed < sim.log().scans.size(); ++fed) mapper.AddScan(sim.log().scans[fed]);
+  g.realized = before - mapper.Entropy();
+  return g;
+}
+
+TEST(RbpfMapper, PredictedBeamsFadeIntoUnknownSpaceAsRealBeamsDo) {
+  const GainCheck fading = PredictAndDrive(true);
+  const GainCheck full = PredictAndDrive(false);
+  std::printf("free path %.2f m; predicted %.1f (without fading %.1f), realized %.1f nats\n",
+              fading.free_path_m, fading.predicted, full.predicted, fading.realized);
+  // Real beams into unknown space stop at the rooms' and the corridor's
+  // walls: the learned mean depth is a few metres, well under the 8 m range.
+  // Measured: 2.33 m.
+  EXPECT_GT(fading.free_path_m, 1.0);
+  EXPECT_LT(fading.free_path_m, 4.0);
+  EXPECT_EQ(full.free_path_m, 0.0);
+  // The option changes predictions only: both drives are the same.
+  EXPECT_NEAR(fading.realized, full.realized, 1e-9);
+  // Measured on this 24 m path: 10.5 nats predicted with fading, 24.2
+  // without, 18.2 realized. Here fading under-predicts (the beams through
+  // the doors see shallow rooms); in the hospital, where predicted gains
+  // without it were 2x the realized ones and 3-5x on paths over 20 m, it
+  // brought them to 0.85x (tools/bench/results/exploration.md). Checked: it
+  // discounts the deep cells, and both stay within a factor 2 of the truth.
+  EXPECT_LT(fading.predicted, 0.6 * full.predicted);
+  EXPECT_GT(fading.predicted, fading.realized / 2.0);
+  EXPECT_LT(full.predicted, 2.0 * full.realized);
 }
 
 TEST(RbpfMapper, TrajectoryEntropyDropsWhenTheLoopIsClosed) {

@@ -78,7 +78,10 @@ TEST(Scenarios, InfoGainClosesTheLoopThroughUnknownTerrain) {
   sim::Simulator sim(world, {}, 11);
   ExplorerOptions o = Options(world, "infogain", 20);
   o.rbpf.motion_alphas = {0.05, 0.01, 0.05, 0.01};
-  o.strategy.alpha = 0.5;
+  // 0.25 nats per metre of cost: since predicted beams fade into unknown
+  // space as real ones do (RbpfMapper::UnknownFreePathM), the gains here are
+  // about half what they were, and at 0.5 no action is worth its cost.
+  o.strategy.alpha = 0.25;
   Explorer explorer(o, world.target, NetworkCamerasOf(world), world.start_pose_map_robot, 11);
   sim.DrivePath({{{39.0, 1.0}, {}}, {{39.0, 13.0}, {}}, {{14.0, 13.0}, {}}});
   Feed(sim.log(), 0, &explorer);
@@ -177,6 +180,7 @@ TEST(Scenarios, InfoGainReturnsTowardsTheStartInALoopFreeCorridor) {
   sim::Simulator sim(world, {}, 4);
   ExplorerOptions o = Options(world, "infogain", 15);
   o.rbpf.motion_alphas = {0.05, 0.01, 0.05, 0.01};
+  o.strategy.alpha = 0.25;  // as in the loop scenario above
   Explorer explorer(o, world.target, NetworkCamerasOf(world), world.start_pose_map_robot, 4);
   LoopOptions lo;
   lo.max_decisions = 25;
