@@ -447,7 +447,8 @@ class UnknownAreaCounter {
   // (the last bin takes all deeper cells).
   void AddDepthHistogram(double bin_m, std::vector<double>* bins) const {
     for (const Cell& c : cells_) {
-      const size_t b = std::min(bins->size() - 1, static_cast<size_t>(c.depth / bin_m));
+      const double d = std::isfinite(c.depth) ? std::max(0.0, c.depth / bin_m) : 1e9;
+      const size_t b = std::min(bins->size() - 1, static_cast<size_t>(std::min(d, 1e9)));
       (*bins)[b] += c.weight * cell_m_ * cell_m_;
     }
   }
@@ -563,7 +564,7 @@ void RbpfMapper::LearnUnknownFreePath(const grid::OccupancyGrid& map, const Lase
     CastPredictedBeam(map, o, pose_map_laser.yaw + scan.BeamAngle(b), range, nullptr, &entered);
     if (std::isnan(entered)) continue;
     const double r = scan.ranges_m[b];
-    if (!(r > 0.0) || std::isnan(r)) continue;  // no reading (0: carries no information)
+    if (!(r > 0.0)) continue;  // no reading (0 or NaN: carries no information)
     const bool hit = r < range;
     if (hit && r <= entered) continue;  // stopped before the unknown (the map was wrong)
     free_path_exposure_m_ += (hit ? r : range) - entered;

@@ -195,15 +195,16 @@ class RbpfMapper : public Belief {
   // 'map', as predicted beams count it (every prediction_beam_step-th beam).
   // Cells weighted by UnobservedMemory; 'first_marks' (optional) receives a
   // point of each coarse cell counted.
-  // 'depth_bins_m2' (optional) receives the same area unweighted by depth,
-  // by depth into unknown space (kDepthBins bins of kDepthBinM, the last
-  // one open), for the calibration of LearnedInformationPerArea.
+  // The area is weighted by depth into unknown space (UnknownFreePathM).
+  // 'depth_bins_m2' (optional) is resized to kDepthBins and the same area,
+  // unweighted by depth, is added to it by depth (bins of kDepthBinM, the
+  // last one open), for the calibration of LearnedInformationPerArea.
   double PredictedUnknownArea(const grid::OccupancyGrid& map, const LaserScan& scan,
                               const Pose2& pose_map_laser,
                               std::vector<Eigen::Vector2d>* first_marks = nullptr,
                               std::vector<double>* depth_bins_m2 = nullptr) const;
-  static constexpr double kDepthBinM = 0.25;
-  static constexpr size_t kDepthBins = 80;
+  static constexpr double kDepthBinM = 0.05;
+  static constexpr size_t kDepthBins = 400;
   const UnobservedMemory& unobserved_memory() const { return *unobserved_; }
   // Mean depth a real beam gets into space the map had as unknown before
   // its update (learned from the real scans, censored at the range), m; 0

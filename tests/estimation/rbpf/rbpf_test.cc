@@ -176,8 +176,9 @@ TEST(RbpfMapper, PredictedBeamsFadeIntoUnknownSpaceAsRealBeamsDo) {
   // without, 18.2 realized. Here fading under-predicts (the beams through
   // the doors see shallow rooms); in the hospital, where predicted gains
   // without it were 2x the realized ones and 3-5x on paths over 20 m, it
-  // brought them to 0.85x (tools/bench/results/exploration.md). Checked: it
-  // discounts the deep cells, and both stay within a factor 2 of the truth.
+  // brought them to 1.1-1.4x (tools/bench/results/exploration.md). Checked:
+  // it discounts the deep cells, it does not fall below half the truth, and
+  // without it the prediction stays under twice the truth.
   EXPECT_LT(fading.predicted, 0.6 * full.predicted);
   EXPECT_GT(fading.predicted, fading.realized / 2.0);
   EXPECT_LT(full.predicted, 2.0 * full.realized);
