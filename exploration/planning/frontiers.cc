@@ -60,7 +60,11 @@ bool OpenSegment(const grid::OccupancyGrid& grid, const Eigen::Vector2d& a,
 // two past a wall seen at a grazing angle) or inside an obstacle's unknown
 // interior gets a goal on the near side of the wall, from where the unknown
 // cells behind it can never be seen: the robot visited such "frontiers"
-// again and again (hospital runs, session 5).
+// again and again (hospital runs, session 5). Only the nearest traversable
+// cell of each of the kMaxTries cells nearest the centroid is tried, so a
+// long cluster seen only near one end, or one whose nearest traversable
+// cell lies across the wall while a farther one on the open side would see
+// it, is dropped too.
 bool SeenFromNearby(const grid::OccupancyGrid& grid, const CostMap& costmap,
                     const Eigen::Vector2d& centroid, const std::vector<Eigen::Vector2d>& cells,
                     double search_radius, Eigen::Vector2d* goal) {

@@ -294,8 +294,9 @@ bool GeneratedWorldOptions::IsValid(std::string* why) const {
       {wall_thickness_m, "wall_thickness_m"},
       {camera_spacing_m, "camera_spacing_m"},
       {camera_height_m, "camera_height_m"}};
-  if (!(loop_recess_spacing_m >= 0.0) || !std::isfinite(loop_recess_spacing_m)) {
-    return fail("loop_recess_spacing_m must be >= 0 and finite");
+  if (!std::isfinite(loop_recess_spacing_m) ||
+      !(loop_recess_spacing_m == 0.0 || loop_recess_spacing_m >= 2.0 * kRecessWidthM)) {
+    return fail("loop_recess_spacing_m must be 0 (no recesses) or >= 2 recess widths (2 m)");
   }
   for (const auto& [value, name] : sizes) {
     if (!(value > 0.0) || !std::isfinite(value)) {

@@ -20,9 +20,9 @@ struct GeneratedWorldOptions {
   double camera_spacing_m = 8.0;  // along the corridor walls
   double camera_height_m = 2.5;
   // Loop only: door recesses (1 m wide, 0.4 m deep) spread evenly along
-  // each side of the ring, at least this many metres apart and 2 m from the
-  // inner block's corners, alternately in the outer and the inner wall;
-  // 0 = plain walls. Without them each side is a featureless corridor
+  // each side of the ring, centres at least this many metres apart (>= 2)
+  // and 2 m from the inner block's corners, alternately in the outer and the
+  // inner wall; 0 = plain walls. Without them each side is a featureless corridor
   // in which a scan fixes the robot's position across the corridor but not
   // along it (a laser scan matcher then drifts along the side; doors, pillars
   // and recesses are what real corridors give it).
