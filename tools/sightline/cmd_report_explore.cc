@@ -43,19 +43,25 @@ constexpr const char* kLoopWorld = "worlds/loop/world.yaml";
 
 // Defaults of the limits per suite (a strategies trial is a few minutes of
 // one core at most; the stachniss2005 run about a minute).
+// alpha: infogain's cost weight (nats per metre of cost) and astar's
+// Meger alpha. stachniss2005 runs infogain at 0.25, where the paper's
+// scenarios choose as the paper does (tests/exploration/explorer/
+// scenarios_test.cc); the strategies suite keeps the shared default 0.5.
 struct Limits {
   double max_distance_m;
   int max_decisions;
   int particles;
+  double alpha;
 };
-constexpr Limits kStrategiesDefaults{120.0, 40, 20};
-constexpr Limits kStachnissDefaults{150.0, 30, 20};
+constexpr Limits kStrategiesDefaults{120.0, 40, 20, 0.5};
+constexpr Limits kStachnissDefaults{150.0, 30, 20, 0.25};
 
 Limits LimitsOf(const ExploreSuiteArgs& a, const Limits& defaults) {
   Limits l = defaults;
   if (a.max_distance_m > 0.0) l.max_distance_m = a.max_distance_m;
   if (a.max_decisions > 0) l.max_decisions = a.max_decisions;
   if (a.particles > 0) l.particles = a.particles;
+  if (a.alpha >= 0.0) l.alpha = a.alpha;
   return l;
 }
 
@@ -118,6 +124,7 @@ Trial RunTrial(const World& world, const std::string& strategy, uint64_t seed,
   o.rbpf.num_particles = limits.particles;
   o.rbpf.threads = 1;  // the suite parallelizes over trials
   o.strategy.threads = 1;
+  o.strategy.alpha = limits.alpha;
   ConfigureExplorerForWorld(world, &o);
   sim::Simulator simulator(world, sim::SimulatorOptions(), seed);
   exploration::Explorer explorer(o, world.target, NetworkCameras(world), world.start_pose_map_robot,
@@ -238,7 +245,8 @@ nlohmann::json StrategiesParameters(const std::vector<std::string>& worlds,
           {"seeds", seeds},
           {"max_distance_m", l.max_distance_m},
           {"max_decisions", l.max_decisions},
-          {"particles", l.particles}};
+          {"particles", l.particles},
+          {"alpha", l.alpha}};
 }
 
 // Rows in the suite's order: world, strategy (as listed), seed, decision.
@@ -310,7 +318,7 @@ std::string CanonicalStrategiesCommand(const ExploreSuiteArgs& a, const nlohmann
                     " --strategies " + strategies + " --seeds" + seeds + " --max-distance " +
                     D(p["max_distance_m"].get<double>()) + " --max-decisions " +
                     I(p["max_decisions"].get<int>()) + " --particles " +
-                    I(p["particles"].get<int>());
+                    I(p["particles"].get<int>()) + " --alpha " + D(p["alpha"].get<double>());
   if (a.shard != "1/1") cmd += " --shard " + a.shard;
   cmd += " --threads " + I(a.threads);
   return cmd;
@@ -333,7 +341,8 @@ void RenderStrategies(const nlohmann::json& p, const Table& trials, const std::s
         "(`exploration/explorer`) exactly as `sightline explore --world W --strategy S --seed "
         "SEED --particles "
      << p["particles"].get<int>() << " --max-distance " << D(p["max_distance_m"].get<double>())
-     << " --max-decisions " << p["max_decisions"].get<int>()
+     << " --max-decisions " << p["max_decisions"].get<int>() << " --alpha "
+     << D(p["alpha"].get<double>())
      << "` runs it (trial threads = 1, so results do not depend on the thread count or "
         "sharding; the decision times do).\n\n"
      << "- command: `" << command << "`\n"
@@ -575,7 +584,8 @@ int RunStachniss2005(const ExploreSuiteArgs& a) {
   std::string command = "sightline report --suite stachniss2005 --out " + a.out + " --world " +
                         WorldLabel(world_path) + " --seed " + I(static_cast<long long>(a.seed)) +
                         " --max-distance " + D(limits.max_distance_m) + " --max-decisions " +
-                        I(limits.max_decisions) + " --particles " + I(limits.particles);
+                        I(limits.max_decisions) + " --particles " + I(limits.particles) +
+                        " --alpha " + D(limits.alpha);
   report::WriteJson({{"version", SIGHTLINE_VERSION},
                      {"command", command},
                      {"timing", {{"wall_s", wall_s}}},
@@ -585,7 +595,8 @@ int RunStachniss2005(const ExploreSuiteArgs& a) {
                        {"seed", a.seed},
                        {"max_distance_m", limits.max_distance_m},
                        {"max_decisions", limits.max_decisions},
-                       {"particles", limits.particles}}}},
+                       {"particles", limits.particles},
+                       {"alpha", limits.alpha}}}},
                     (out / "suite.json").string());
   const std::string figures = report::DrawFigures(
       report::FindShipped(a.plot_script, "SIGHTLINE_SOURCE_DIR", ".", kStachnissScript),
@@ -608,10 +619,15 @@ int RunStachniss2005(const ExploreSuiteArgs& a) {
        << Fmt(f.trajectory_entropy, "%.1f") << " -> " << Fmt(l.trajectory_entropy, "%.1f") << "). ";
     int closings = 0;
     for (const auto& r : entropy.rows) closings += r.back() == "loop_closing" ? 1 : 0;
-    md << closings << " loop-closing action(s) chosen (marked in the figure).";
+    if (closings == 0) {
+      md << "No loop-closing action was chosen in this run.";
+    } else {
+      md << closings << " loop-closing action(s) chosen (marked in the figure).";
+    }
     // What each closing did: trajectory entropy and the best particle's
     // position error at its decision and at the next one (after driving it).
     double largest_drop = 0.0;
+    bool any_after = false;
     for (size_t i = 0; i < info.records.size(); ++i) {
       const exploration::CandidateAction* c = info.records[i].decision.choice();
       if (c == nullptr || c->kind != exploration::ActionKind::kLoopClosing) continue;
@@ -623,6 +639,7 @@ int RunStachniss2005(const ExploreSuiteArgs& a) {
         continue;
       }
       const auto& n = info.records[i + 1];
+      any_after = true;
       largest_drop = std::max(largest_drop, std::abs(b.trajectory_entropy - n.trajectory_entropy));
       md << "trajectory entropy " << Fmt(b.trajectory_entropy, "%.2f") << " -> "
          << Fmt(n.trajectory_entropy, "%.2f") << " nats, position error "
@@ -639,16 +656,15 @@ int RunStachniss2005(const ExploreSuiteArgs& a) {
     md << "\n\nCompared with the paper (Fig. 5: the trajectory entropy climbs while the robot "
           "explores and falls when it closes the loop): here the trajectory entropy stays within "
        << Fmt(h_min, "%.2f") << " .. " << Fmt(h_max, "%.2f") << " nats";
-    if (closings > 0)
+    if (any_after)
       md << " and a closing changes it by at most " << Fmt(largest_drop, "%.2f") << " nats";
     md << ", while the map entropy falls by " << Fmt(f.map_entropy - l.map_entropy, "%.1f")
        << " nats.";
     if (h_max - h_min < 1.0) {
-      md << " The trajectory term is flat because of the filter: exploration's RBPF uses the "
-            "Laplace proposal (a Gaussian at each particle's scan-matched pose, with the odometry "
-            "prior), which keeps the particles within centimetres of each other wherever the "
-            "laser sees walls, so the pose posterior does not spread as the paper's did; the map "
-            "term carries the choice of actions.";
+      md << " A flat trajectory term is what exploration's RBPF gives where the laser sees "
+            "walls: its Laplace proposal (a Gaussian at each particle's scan-matched pose, with "
+            "the odometry prior) keeps the particles close together, so the pose posterior does "
+            "not spread as the paper's did, and the map term carries the choice of actions.";
     }
   }
   md << "\n\n"
@@ -695,6 +711,10 @@ void AddExploreSuiteOptions(CLI::App* report, ExploreSuiteArgs* args) {
   report->add_option("--particles", args->particles,
                      "strategies, stachniss2005: RBPF particles (default " +
                          I(kStrategiesDefaults.particles) + ")");
+  report->add_option("--alpha", args->alpha,
+                     "strategies, stachniss2005: infogain's cost weight and astar's alpha "
+                     "(default " +
+                         D(kStrategiesDefaults.alpha) + ", " + D(kStachnissDefaults.alpha) + ")");
   report->add_option("--world", args->world, "stachniss2005: world (default: loop)");
   report->add_option("--seed", args->seed, "stachniss2005: seed")->capture_default_str();
 }

@@ -36,6 +36,7 @@ struct ExploreSuiteArgs {
   double max_distance_m = 0.0;           // 0: the suite's default
   int max_decisions = 0;                 // 0: the suite's default
   int particles = 0;                     // 0: the suite's default
+  double alpha = -1.0;                   // infogain's (and astar's) alpha; < 0: the suite's default
   // stachniss2005
   std::string world;  // default: the loop world
   uint64_t seed = 1;
