@@ -207,17 +207,14 @@ UpdateReport RbpfMapper::AddScan(const LaserScan& scan) {
   // unknown are remembered (UnobservedMemory) and count less next time.
   const int best = BestParticleIndex();
   std::vector<Eigen::Vector2d> reached;
-  std::vector<double> depth_bins;
+  std::vector<double> depth_bins, entered;
   const double area_before =
       predicting_ ? 0.0
                   : PredictedUnknownArea(particles_[best].map, scan,
                                          particles_[best].pose * scan.pose_robot_laser(), &reached,
-                                         &depth_bins);
+                                         &depth_bins, &entered);
   const double information_before = particles_[best].map.Information();
-  if (!predicting_) {
-    LearnUnknownFreePath(particles_[best].map, scan,
-                         particles_[best].pose * scan.pose_robot_laser());
-  }
+  if (!predicting_) LearnUnknownFreePath(scan, entered);
   IntegrateScanIntoMaps(scan, scan.time_s);
   if (area_before > 0.0) {
     learned_depth_bins_m2_.resize(kDepthBins, 0.0);
@@ -397,6 +394,13 @@ namespace {
 // V: the entropy change of a beam that reaches unknown cells is about
 // proportional to the number of unknown cells it covers). Marks cells of a
 // coarse bitmap over a box, so overlapping beams of one path count once.
+// The chance that a beam gets 'depth' into unknown space when beams stop
+// there at an exponentially distributed depth of mean 'free_path_m'
+// (RbpfMapper::UnknownFreePathM; <= 0: no fading, 1).
+double Reach(double depth, double free_path_m) {
+  return free_path_m > 0.0 ? std::exp(-depth / free_path_m) : 1.0;
+}
+
 class UnknownAreaCounter {
  public:
   // 'memory' (may be null) weighs each coarse cell by how often real scans
@@ -438,9 +442,7 @@ class UnknownAreaCounter {
   // <= 0: fully).
   double AreaM2(double free_path_m) const {
     double sum = 0.0;
-    for (const Cell& c : cells_) {
-      sum += c.weight * (free_path_m > 0.0 ? std::exp(-c.depth / free_path_m) : 1.0);
-    }
+    for (const Cell& c : cells_) sum += c.weight * Reach(c.depth, free_path_m);
     return sum * cell_m_ * cell_m_;
   }
   // Adds the memory-weighted marked area (m^2) by depth bin of width bin_m
@@ -522,7 +524,7 @@ double RbpfMapper::LearnedInformationPerArea() const {
   const double free_path = UnknownFreePathM();
   for (size_t k = 0; k < learned_depth_bins_m2_.size(); ++k) {
     const double depth = (static_cast<double>(k) + 0.5) * kDepthBinM;
-    area += learned_depth_bins_m2_[k] * (free_path > 0.0 ? std::exp(-depth / free_path) : 1.0);
+    area += learned_depth_bins_m2_[k] * Reach(depth, free_path);
   }
   if (area >= 1.0) return learned_information_ / area;
   if (particles_.empty()) return 0.0;
@@ -533,14 +535,17 @@ double RbpfMapper::LearnedInformationPerArea() const {
 double RbpfMapper::PredictedUnknownArea(const grid::OccupancyGrid& map, const LaserScan& scan,
                                         const Pose2& pose_map_laser,
                                         std::vector<Eigen::Vector2d>* first_marks,
-                                        std::vector<double>* depth_bins_m2) const {
+                                        std::vector<double>* depth_bins_m2,
+                                        std::vector<double>* entered_m) const {
   const double range = std::min(scan.max_range_m, options_.grid.max_integration_range_m);
   const Eigen::Vector2d o = pose_map_laser.translation();
   UnknownAreaCounter counter(o.array() - range, o.array() + range, options_.unknown_coverage_cell_m,
                              unobserved_.get(), first_marks);
   const size_t stride = static_cast<size_t>(std::max(1, options_.prediction_beam_step));
+  if (entered_m != nullptr) entered_m->assign(scan.ranges_m.size(), std::nan(""));
   for (size_t b = 0; b < scan.ranges_m.size(); b += stride) {
-    CastPredictedBeam(map, o, pose_map_laser.yaw + scan.BeamAngle(b), range, &counter);
+    CastPredictedBeam(map, o, pose_map_laser.yaw + scan.BeamAngle(b), range, &counter,
+                      entered_m != nullptr ? &(*entered_m)[b] : nullptr);
   }
   if (depth_bins_m2 != nullptr) {
     depth_bins_m2->resize(kDepthBins, 0.0);
@@ -549,20 +554,16 @@ double RbpfMapper::PredictedUnknownArea(const grid::OccupancyGrid& map, const La
   return counter.AreaM2(UnknownFreePathM());
 }
 
-void RbpfMapper::LearnUnknownFreePath(const grid::OccupancyGrid& map, const LaserScan& scan,
-                                      const Pose2& pose_map_laser) {
+void RbpfMapper::LearnUnknownFreePath(const LaserScan& scan, const std::vector<double>& entered_m) {
   // How deep the real beams got into what the map had as unknown: each beam
   // that entered unknown space at d0 and returned a hit at r adds r - d0 of
   // exposure and one stop; one that returned nothing within range adds
   // range - d0 of exposure (censored). The maximum-likelihood mean of an
   // exponential stopping depth is exposure / stops.
   const double range = std::min(scan.max_range_m, options_.grid.max_integration_range_m);
-  const Eigen::Vector2d o = pose_map_laser.translation();
-  const size_t stride = static_cast<size_t>(std::max(1, options_.prediction_beam_step));
-  for (size_t b = 0; b < scan.ranges_m.size(); b += stride) {
-    double entered = std::numeric_limits<double>::quiet_NaN();
-    CastPredictedBeam(map, o, pose_map_laser.yaw + scan.BeamAngle(b), range, nullptr, &entered);
-    if (std::isnan(entered)) continue;
+  for (size_t b = 0; b < scan.ranges_m.size() && b < entered_m.size(); ++b) {
+    const double entered = entered_m[b];
+    if (std::isnan(entered)) continue;  // not cast, or no unknown before the beam ended
     const double r = scan.ranges_m[b];
     if (!(r > 0.0)) continue;  // no reading (0 or NaN: carries no information)
     const bool hit = r < range;

@@ -198,11 +198,15 @@ class RbpfMapper : public Belief {
   // The area is weighted by depth into unknown space (UnknownFreePathM).
   // 'depth_bins_m2' (optional) is resized to kDepthBins and the same area,
   // unweighted by depth, is added to it by depth (bins of kDepthBinM, the
-  // last one open), for the calibration of LearnedInformationPerArea.
+  // last one open), for the calibration of LearnedInformationPerArea;
+  // 'entered_m' (optional) receives per beam the distance at which it
+  // entered unknown space (NaN: not cast, or it never did), for
+  // LearnUnknownFreePath.
   double PredictedUnknownArea(const grid::OccupancyGrid& map, const LaserScan& scan,
                               const Pose2& pose_map_laser,
                               std::vector<Eigen::Vector2d>* first_marks = nullptr,
-                              std::vector<double>* depth_bins_m2 = nullptr) const;
+                              std::vector<double>* depth_bins_m2 = nullptr,
+                              std::vector<double>* entered_m = nullptr) const;
   static constexpr double kDepthBinM = 0.05;
   static constexpr size_t kDepthBins = 400;
   const UnobservedMemory& unobserved_memory() const { return *unobserved_; }
@@ -222,8 +226,8 @@ class RbpfMapper : public Belief {
   std::vector<size_t> Resample(const std::vector<double>& w);
   static double NeffOf(const std::vector<double>& w);
   void IntegrateScanIntoMaps(const LaserScan& scan, double time_s);
-  void LearnUnknownFreePath(const grid::OccupancyGrid& map, const LaserScan& scan,
-                            const Pose2& pose_map_laser);
+  // 'entered_m': PredictedUnknownArea's, for this scan before its update.
+  void LearnUnknownFreePath(const LaserScan& scan, const std::vector<double>& entered_m);
 
   RbpfOptions options_;
   ScanMatcher matcher_;
