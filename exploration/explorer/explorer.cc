@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <tuple>
+#include <utility>
 
 #include "estimation/geometry/error.h"
 
@@ -165,13 +167,21 @@ Decision Explorer::Decide() {
     }
     state.cameras.push_back(v);
   }
+  // The planning grid for a robot of 'radius_m' on today's map, and the
+  // cost field from the robot over it. Throws InputError.
+  const auto plan_with_radius = [&](double radius_m) {
+    planning::CostMapOptions o = options_.costmap;
+    o.robot_radius_m = radius_m;
+    auto c = std::make_unique<planning::CostMap>(map, o);
+    auto f = std::make_unique<planning::CostField>(*c, state.robot.translation());
+    return std::make_pair(std::move(c), std::move(f));
+  };
   std::unique_ptr<planning::CostMap> costmap;
   std::unique_ptr<planning::CostField> field;
   std::string planning_note;
   bool below_radius = false;
   try {
-    costmap = std::make_unique<planning::CostMap>(map, options_.costmap);
-    field = std::make_unique<planning::CostField>(*costmap, state.robot.translation());
+    std::tie(costmap, field) = plan_with_radius(options_.costmap.robot_radius_m);
     // The robot may stand inside the inflation margin (the map grew a wall
     // next to it, or the estimate moved): planned with the margin, it would
     // be boxed in. Then this whole decision (costmap, frontiers, every
@@ -188,10 +198,7 @@ Decision Explorer::Decide() {
     };
     if (bare > 0.0 && bare < options_.costmap.robot_radius_m && boxed(*costmap, *field)) {
       for (const double radius : {bare, 0.5 * bare}) {
-        planning::CostMapOptions o = options_.costmap;
-        o.robot_radius_m = radius;
-        auto c = std::make_unique<planning::CostMap>(map, o);
-        auto f = std::make_unique<planning::CostField>(*c, state.robot.translation());
+        auto [c, f] = plan_with_radius(radius);
         if (f->cells_reached() > field->cells_reached()) {
           const bool lethal =
               !costmap->Traversable(costmap->WorldToCell(state.robot.translation()));
@@ -231,10 +238,7 @@ Decision Explorer::Decide() {
   if (planning_note.empty() && bare > 0.0 && bare < options_.costmap.robot_radius_m &&
       !state.frontiers.empty() && !has_exploration(ctx.candidates)) {
     try {
-      planning::CostMapOptions o = options_.costmap;
-      o.robot_radius_m = bare;
-      auto c = std::make_unique<planning::CostMap>(map, o);
-      auto f = std::make_unique<planning::CostField>(*c, state.robot.translation());
+      auto [c, f] = plan_with_radius(bare);
       ExplorationState bare_state = state;
       bare_state.costmap = c.get();
       bare_state.field = f.get();
