@@ -321,27 +321,44 @@ double RbpfMapper::MapEntropy() const {
   return h - predicted_unknown_information_;
 }
 
+void PoseMoments::Add(const Pose2& pose, const Pose2& reference, double weight) {
+  const Eigen::Vector3d v(pose.x - reference.x, pose.y - reference.y,
+                          NormalizeAngle(pose.yaw - reference.yaw));
+  sum_ += weight * v;
+  sum2_ += weight * v * v.transpose();
+}
+
+Eigen::Matrix3d PoseMoments::Covariance() const {
+  const Eigen::Matrix3d cov = sum2_ - sum_ * sum_.transpose();
+  return 0.5 * (cov + cov.transpose());
+}
+
+Pose2 RbpfMapper::PoseMean(Eigen::Matrix3d* covariance) const {
+  if (particles_.empty()) throw InputError("the particle filter has no scan yet: no pose");
+  const std::vector<double> w = NormalizedWeights();
+  const Pose2& ref = particles_[static_cast<size_t>(BestParticleIndex())].pose;
+  PoseMoments m;
+  for (size_t i = 0; i < particles_.size(); ++i) m.Add(particles_[i].pose, ref, w[i]);
+  if (covariance != nullptr) *covariance = m.Covariance();
+  const Eigen::Vector3d& d = m.MeanOffset();
+  return Pose2(ref.x + d.x(), ref.y + d.y(), NormalizeAngle(ref.yaw + d.z()));
+}
+
 double RbpfMapper::TrajectoryEntropy() const {
   if (particles_.empty()) return 0.0;
   const std::vector<double> w = NormalizedWeights();
   const int updates = num_updates_ + 1;
-  // Weighted first and second moments of the particles' poses per update.
-  // Yaw is averaged relative to the best particle's to avoid wrap-around.
-  std::vector<Eigen::Vector3d> sum(updates, Eigen::Vector3d::Zero());
-  std::vector<Eigen::Matrix3d> sum2(updates, Eigen::Matrix3d::Zero());
-  std::vector<double> ref_yaw(updates, 0.0);
-  std::vector<Eigen::Vector2d> ref_xy(updates, Eigen::Vector2d::Zero());
+  // Weighted moments of the particles' poses per update, relative to the
+  // best particle's pose at that update.
+  std::vector<PoseMoments> moments(updates);
+  std::vector<Pose2> ref(updates);
   const int best = BestParticleIndex();
   for (const TrajectoryNode* n = particles_[best].node.get(); n != nullptr; n = n->parent.get()) {
-    ref_yaw[n->update] = n->pose.yaw;
-    ref_xy[n->update] = n->pose.translation();
+    ref[n->update] = n->pose;
   }
   for (size_t i = 0; i < particles_.size(); ++i) {
     for (const TrajectoryNode* n = particles_[i].node.get(); n != nullptr; n = n->parent.get()) {
-      const Eigen::Vector3d v(n->pose.x - ref_xy[n->update].x(), n->pose.y - ref_xy[n->update].y(),
-                              NormalizeAngle(n->pose.yaw - ref_yaw[n->update]));
-      sum[n->update] += w[i] * v;
-      sum2[n->update] += w[i] * v * v.transpose();
+      moments[n->update].Add(n->pose, ref[n->update], w[i]);
     }
   }
   // Entropy of each update's Gaussian, Eq. 14: 0.5 log((2 pi e)^3 |Sigma|).
@@ -352,14 +369,13 @@ double RbpfMapper::TrajectoryEntropy() const {
   const double floor_yaw = std::pow(0.5 * M_PI / 180.0, 2);
   std::map<std::pair<int, int>, std::pair<double, int>> places;
   for (int t = 0; t < updates; ++t) {
-    Eigen::Matrix3d cov = sum2[t] - sum[t] * sum[t].transpose();
+    Eigen::Matrix3d cov = moments[t].Covariance();
     cov(0, 0) += floor_xy;
     cov(1, 1) += floor_xy;
     cov(2, 2) += floor_yaw;
     const double h = 0.5 * (3.0 * std::log(2.0 * M_PI * M_E) + std::log(cov.determinant()));
-    const std::pair<int, int> place{
-        static_cast<int>(std::floor(ref_xy[t].x() / options_.place_cell_m)),
-        static_cast<int>(std::floor(ref_xy[t].y() / options_.place_cell_m))};
+    const std::pair<int, int> place{static_cast<int>(std::floor(ref[t].x / options_.place_cell_m)),
+                                    static_cast<int>(std::floor(ref[t].y / options_.place_cell_m))};
     auto& acc = places[place];
     acc.first += h;
     acc.second += 1;

@@ -131,6 +131,21 @@ struct TrajectoryNode {
   std::shared_ptr<const TrajectoryNode> parent;
 };
 
+// Weighted first and second moments of poses, each taken as its offset from
+// a reference pose (yaw relative to the reference's, so particles on both
+// sides of +-pi average correctly). Weights are normalized by the caller.
+class PoseMoments {
+ public:
+  void Add(const Pose2& pose, const Pose2& reference, double weight);
+  // The weighted mean offset and the covariance about it.
+  const Eigen::Vector3d& MeanOffset() const { return sum_; }
+  Eigen::Matrix3d Covariance() const;
+
+ private:
+  Eigen::Vector3d sum_ = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d sum2_ = Eigen::Matrix3d::Zero();
+};
+
 struct Particle {
   Pose2 pose;
   double log_weight = 0.0;        // since the last resampling
@@ -163,6 +178,9 @@ class RbpfMapper : public Belief {
   std::vector<double> NormalizedWeights() const;
   double Neff() const;
   int BestParticleIndex() const;
+  // The particles' current poses: their weighted mean and covariance
+  // (yaw averaged relative to the best particle's).
+  Pose2 PoseMean(Eigen::Matrix3d* covariance) const;
   int num_updates() const { return num_updates_; }
   int num_resamplings() const { return num_resamplings_; }
   bool initialized() const { return !particles_.empty(); }

@@ -90,24 +90,12 @@ void Explorer::AddScan(const LaserScan& scan) {
 void Explorer::FixEkfPose() {
   // The particles' weighted mean and covariance at the update, moved by the
   // odometry since (the EKF's time is the last odometry reading).
-  const std::vector<rbpf::Particle>& ps = rbpf_.particles();
-  const std::vector<double> w = rbpf_.NormalizedWeights();
-  const Pose2& ref = ps[static_cast<size_t>(rbpf_.BestParticleIndex())].pose;
-  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-  Eigen::Matrix3d second = Eigen::Matrix3d::Zero();
-  for (size_t i = 0; i < ps.size(); ++i) {
-    const Eigen::Vector3d d(ps[i].pose.x - ref.x, ps[i].pose.y - ref.y,
-                            NormalizeAngle(ps[i].pose.yaw - ref.yaw));
-    mean += w[i] * d;
-    second += w[i] * d * d.transpose();
-  }
-  Eigen::Matrix3d cov = second - mean * mean.transpose();
-  cov = 0.5 * (cov + cov.transpose()).eval();
+  Eigen::Matrix3d cov;
+  const Pose2 at_update = rbpf_.PoseMean(&cov);
   const double fm = options_.rbpf_fix_floor_m, fr = options_.rbpf_fix_floor_rad;
   cov(0, 0) += fm * fm;
   cov(1, 1) += fm * fm;
   cov(2, 2) += fr * fr;
-  const Pose2 at_update(ref.x + mean.x(), ref.y + mean.y(), NormalizeAngle(ref.yaw + mean.z()));
   ekf_.UpdateRobotPose(at_update * Between(rbpf_.last_update_odometry(), last_odometry_), cov);
 }
 
