@@ -245,6 +245,11 @@ LoopResult RunExploration(const World& world, sim::Simulator* sim, Explorer* exp
     rec.true_pose = sim->true_pose();
     rec.map_entropy = explorer->rbpf().MapEntropy();
     rec.trajectory_entropy = explorer->rbpf().TrajectoryEntropy();
+    if (explorer->rbpf().initialized()) {
+      Eigen::Matrix3d cov;
+      explorer->rbpf().PoseMean(&cov);
+      rec.pose_stddev_m = std::sqrt(std::max(0.0, cov(0, 0) + cov(1, 1)));
+    }
     const camnet::Uncertainty cam = explorer->ekf().CameraMapUncertainty();
     rec.camera_trace = cam.trace;
     rec.camera_entropy = cam.entropy_nats;

@@ -1,6 +1,7 @@
 // `sightline explore` driven in-process on the small shipped worlds.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -17,6 +18,14 @@ std::vector<std::string> ReadLines(const std::string& path) {
   std::vector<std::string> lines;
   for (std::string line; std::getline(in, line);) lines.push_back(line);
   return lines;
+}
+
+std::vector<std::string> Split(const std::string& line) {
+  std::vector<std::string> cols;
+  std::string col;
+  std::istringstream row(line);
+  while (std::getline(row, col, ',')) cols.push_back(col);
+  return cols;
 }
 
 TEST(CliExplore, WritesEverythingForAShortNearestFrontierRun) {
@@ -52,18 +61,42 @@ TEST(CliExplore, WritesEverythingForAShortNearestFrontierRun) {
        {"map.yaml", "map.pgm", "trajectory_true.tum", "trajectory_estimated.tum", "cameras.yaml"}) {
     EXPECT_TRUE(std::ifstream(out + "/" + f).good()) << f;
   }
-  // The explored fraction only grows.
+  // The explored fraction only grows; the particles' spread is a finite,
+  // non-negative number of metres, next to the true error.
+  const std::vector<std::string> header = Split(decisions[0]);
+  ASSERT_GT(header.size(), 13u);
+  EXPECT_EQ(header[12], "pose_error_m");
+  EXPECT_EQ(header[13], "pose_stddev_m");
   double last = 0.0;
   for (size_t i = 1; i < decisions.size(); ++i) {
-    std::vector<std::string> cols;
-    std::string col;
-    std::istringstream row(decisions[i]);
-    while (std::getline(row, col, ',')) cols.push_back(col);
-    ASSERT_GT(cols.size(), 9u);
+    const std::vector<std::string> cols = Split(decisions[i]);
+    ASSERT_GT(cols.size(), 13u);
     const double f = std::stod(cols[9]);
     EXPECT_GE(f, last - 0.01);
     last = f;
+    const double spread = std::stod(cols[13]);
+    EXPECT_TRUE(std::isfinite(spread) && spread >= 0.0 && spread < 1.0) << decisions[i];
   }
+}
+
+TEST(CliExplore, SensorOverridesReachTheRunAndItsSummary) {
+  const std::string out = testing::ScratchDir() + "/explore_overrides";
+  const testing::CliResult r = testing::RunCli(
+      {"explore", "--world", testing::DataPath("worlds/corridor/world.yaml"), "--strategy",
+       "nearest-frontier", "--max-decisions", "2", "--particles", "5", "--laser-range", "3",
+       "--odometry-noise-scale", "2.5", "--proposal-information-scale", "0.05", "--out", out});
+  ASSERT_EQ(r.code, kExitOk) << r.err;
+  std::ifstream in(out + "/summary.json");
+  const nlohmann::json s = nlohmann::json::parse(in);
+  EXPECT_DOUBLE_EQ(s["laser_range_m"].get<double>(), 3.0);
+  EXPECT_DOUBLE_EQ(s["odometry_noise_scale"].get<double>(), 2.5);
+  EXPECT_DOUBLE_EQ(s["proposal_information_scale"].get<double>(), 0.05);
+  // A scale must be positive: zero noise is not a robot.
+  const testing::CliResult bad =
+      testing::RunCli({"explore", "--world", testing::DataPath("worlds/corridor/world.yaml"),
+                       "--odometry-noise-scale", "0", "--out", out + "_bad"});
+  EXPECT_EQ(bad.code, kExitUsage) << bad.err;
+  EXPECT_NE(bad.err.find("--odometry-noise-scale"), std::string::npos) << bad.err;
 }
 
 TEST(CliExplore, UnknownStrategyIsAUsageError) {

@@ -6,6 +6,10 @@ decision time (summary.json and decisions.csv of each run).
 
 Usage: tools/bench/explore_table.py DIR [DIR...]
   (each DIR an `explore --out` directory; rows in the order given)
+       tools/bench/explore_table.py --matched BASE:OTHER [BASE:OTHER...]
+  (accuracy at comparable distance: BASE's final state against OTHER's last
+  decisions.csv row at or below BASE's final distance; the median pose error
+  and the median hop, distance between decisions, of each over the run)
 """
 import csv
 import json
@@ -29,6 +33,42 @@ def row(d):
             f"{u.get('gated', 0)} / {u.get('updated', 0)} | {median:.2f} s |")
 
 
+def at_distance(d, limit):
+    dec = list(csv.DictReader(open(d + "/decisions.csv")))
+    rows = [x for x in dec if float(x["distance_m"]) <= limit + 1e-9]
+    return rows[-1] if rows else dec[0]
+
+
+def median(values):
+    v = sorted(values)
+    return v[len(v) // 2] if v else float("nan")
+
+
+def run_stats(d):
+    dec = list(csv.DictReader(open(d + "/decisions.csv")))
+    dist = [float(x["distance_m"]) for x in dec]
+    hops = [b - a for a, b in zip(dist, dist[1:]) if b > a]
+    return median(float(x["pose_error_m"]) for x in dec), median(hops)
+
+
+def matched(pairs):
+    print("| seed | base: distance | explored / map error / camera median | other: distance | "
+          "explored / map error / camera median | median pose error base / other | "
+          "median hop base / other |")
+    print("|---:|---:|---|---:|---|---|---|")
+    for pair in pairs:
+        base, other = pair.split(":")
+        s = json.load(open(base + "/summary.json"))
+        o = at_distance(other, s["distance_m"])
+        pb, hb = run_stats(base)
+        po, ho = run_stats(other)
+        print(f"| {s['seed']} | {s['distance_m']:.0f} m | {100 * s['explored_fraction']:.1f} % / "
+              f"{100 * s['map_error']:.2f} % / {s['camera_median_error_m']:.3f} m | "
+              f"{float(o['distance_m']):.0f} m | {100 * float(o['explored_fraction']):.1f} % / "
+              f"{100 * float(o['map_error']):.2f} % / {float(o['camera_median_error_m']):.3f} m | "
+              f"{pb:.3f} / {po:.3f} m | {hb:.1f} / {ho:.1f} m |")
+
+
 def main(dirs):
     print("| seed | strategy | distance | finished | explored / observed | map error | "
           "max pose error | cameras | camera median | gated / updated | decision time (median) |")
@@ -40,4 +80,7 @@ def main(dirs):
 if __name__ == "__main__":
     if len(sys.argv) < 2:
         sys.exit(__doc__)
-    main(sys.argv[1:])
+    if sys.argv[1] == "--matched":
+        matched(sys.argv[2:])
+    else:
+        main(sys.argv[1:])

@@ -29,6 +29,7 @@ struct ExploreArgs {
   std::string out;
   uint64_t seed = 1;
   double laser_range_m = 0.0;  // 0: the world's
+  double odometry_noise_scale = 1.0;
   std::string proposal = "laplace";
   std::string ekf_motion = "fix";
   exploration::ExplorerOptions options;
@@ -45,6 +46,9 @@ std::string Csv(const std::string& s) {
 int RunExplore(ExploreArgs args) {
   World world = io::ReadWorldFile(args.world);
   if (args.laser_range_m > 0.0) world.laser.max_range_m = args.laser_range_m;
+  // The robot's odometry noise and the filters' motion models alike.
+  for (double& a : world.odometry_noise.alphas) a *= args.odometry_noise_scale;
+  for (double& a : args.options.rbpf.motion_alphas) a *= args.odometry_noise_scale;
   io::EnsureDirectory(args.out);
   const std::filesystem::path out(args.out);
 
@@ -67,7 +71,7 @@ int RunExplore(ExploreArgs args) {
   if (!decisions || !candidates) throw InputError(args.out, 0, "cannot write into the directory");
   decisions << "decision,time_s,distance_m,map_entropy,trajectory_entropy,joint_entropy,"
                "camera_trace,camera_entropy,cameras_mapped,explored_fraction,explored_area_m2,"
-               "map_error,pose_error_m,camera_median_error_m,camera_median_error_deg,"
+               "map_error,pose_error_m,pose_stddev_m,camera_median_error_m,camera_median_error_deg,"
                "candidates,chosen_kind,chosen_label,chosen_gain_nats,chosen_cost,"
                "chosen_utility,decision_seconds,done,reason,driven_m,execution_error\n";
   candidates << "decision,index,kind,label,goal_x,goal_y,length_m,cost,gain_nats,gain_rbpf,"
@@ -87,6 +91,7 @@ int RunExplore(ExploreArgs args) {
               << io::FormatFixed(r.truth.explored_area_m2, 2) << ","
               << io::FormatFixed(r.truth.map_error, 5) << ","
               << io::FormatFixed(r.truth.pose_error_m, 4) << ","
+              << io::FormatFixed(r.pose_stddev_m, 4) << ","
               << io::FormatFixed(r.truth.camera_median_error_m, 4) << ","
               << io::FormatFixed(r.truth.camera_median_error_rad * 180.0 / M_PI, 3) << ","
               << d.candidates.size() << "," << (c ? exploration::ActionKindName(c->kind) : "")
@@ -170,6 +175,9 @@ int RunExplore(ExploreArgs args) {
       {"seed", args.seed},
       {"particles", o.rbpf.num_particles},
       {"proposal", args.proposal},
+      {"proposal_information_scale", o.rbpf.proposal_information_scale},
+      {"laser_range_m", world.laser.max_range_m},
+      {"odometry_noise_scale", args.odometry_noise_scale},
       {"ekf_motion", args.ekf_motion},
       {"finished", result.finished},
       {"stop_reason", result.stop_reason},
@@ -244,6 +252,11 @@ void AddExploreCommand(CLI::App* app, CommandRunner* selected) {
                  "sampled (Grisetti 2007's K poses around the match)")
       ->check(CLI::IsMember({"laplace", "sampled"}))
       ->capture_default_str();
+  ex->add_option("--proposal-information-scale", o.rbpf.proposal_information_scale,
+                 "laplace proposal: the scan's information per beam as a fraction of "
+                 "1/likelihood_sigma^2 (neighbouring beams are not independent)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   ex->add_option("--gain-samples", o.strategy.gain_samples,
                  "particles drawn per action for E[I] (Stachniss Eq. 20 uses 1)")
       ->capture_default_str();
@@ -251,6 +264,11 @@ void AddExploreCommand(CLI::App* app, CommandRunner* selected) {
       ->capture_default_str();
   ex->add_option("--laser-range", args->laser_range_m,
                  "override the world's laser range, m (Stachniss Sec. VI-D uses a short one)");
+  ex->add_option("--odometry-noise-scale", args->odometry_noise_scale,
+                 "multiply the world's odometry noise (simulated robot, EKF) and the RBPF's "
+                 "motion model by this")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   ex->add_option("--ekf-motion", args->ekf_motion,
                  "the camera EKF's robot motion: fix (wheel odometry plus the RBPF's pose and "
                  "particle spread after every RBPF update), corrected (the RBPF-corrected pose "
