@@ -273,6 +273,56 @@ TEST(ExploreSuites, BadCommandLines) {
             kExitUsage);
   EXPECT_EQ(RunCli({"report", "--suite", "strategies", "--shard", "0/2", "--out", out}).code,
             kExitUsage);
+  // The sensor overrides belong to stachniss2005, and a zero noise is no robot.
+  EXPECT_EQ(RunCli({"report", "--suite", "strategies", "--laser-range", "4", "--out", out}).code,
+            kExitUsage);
+  EXPECT_EQ(
+      RunCli({"report", "--suite", "stachniss2005", "--odometry-noise-scale", "0", "--out", out})
+          .code,
+      kExitUsage);
+}
+
+// The paper's setting (short laser, noisy odometry) reaches the run, its
+// command and suite.json; the report quotes the timeline's largest fall of
+// the trajectory entropy.
+TEST(StachnissReport, SensorOverridesAndTheLargestEntropyFall) {
+  const std::string dir = testing::ScratchDir() + "/stachniss2005_short";
+  const Result r = RunCli({"report", "--suite", "stachniss2005", "--world",
+                           testing::DataPath("worlds/corridor/world.yaml"), "--max-decisions", "5",
+                           "--particles", "5", "--laser-range", "3", "--odometry-noise-scale", "2",
+                           "--no-figures", "--out", dir});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json p = nlohmann::json::parse(ReadText(dir + "/suite.json"));
+  EXPECT_DOUBLE_EQ(p["parameters"]["laser_range_m"].get<double>(), 3.0);
+  EXPECT_DOUBLE_EQ(p["parameters"]["odometry_noise_scale"].get<double>(), 2.0);
+  EXPECT_NE(p["command"].get<std::string>().find("--laser-range 3 --odometry-noise-scale 2"),
+            std::string::npos)
+      << p["command"];
+  const Csv e = ReadCsv(dir + "/entropy.csv");
+  ASSERT_GE(e.rows.size(), 2u);
+  double fall = 0.0, before = 0.0, after = 0.0;
+  for (size_t i = 1; i < e.rows.size(); ++i) {
+    const double d = e.Num(i - 1, "trajectory_entropy") - e.Num(i, "trajectory_entropy");
+    if (d > fall) {
+      fall = d;
+      before = e.Num(i - 1, "trajectory_entropy");
+      after = e.Num(i, "trajectory_entropy");
+    }
+  }
+  const std::string md = ReadText(dir + "/report.md");
+  const std::string key = "Its largest fall, ";
+  const size_t at = md.find(key);
+  if (fall == 0.0) {
+    EXPECT_EQ(at, std::string::npos) << md;
+  } else {
+    ASSERT_NE(at, std::string::npos) << md;
+    double md_before = 0.0, md_after = 0.0;
+    ASSERT_EQ(std::sscanf(md.c_str() + at + key.size(), "%lf -> %lf", &md_before, &md_after), 2);
+    EXPECT_NEAR(md_before, before, 0.006);
+    EXPECT_NEAR(md_after, after, 0.006);
+  }
+  // The filter's own spread is held against its true error.
+  EXPECT_NE(md.find("where the particles' own position spread was"), std::string::npos) << md;
 }
 
 }  // namespace

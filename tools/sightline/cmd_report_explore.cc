@@ -52,6 +52,10 @@ struct Limits {
   int max_decisions;
   int particles;
   double alpha;
+  // stachniss2005 only: the laser's range (0: the world's) and a factor on
+  // the odometry noise of the robot and of the filters' motion models.
+  double laser_range_m = 0.0;
+  double odometry_noise_scale = 1.0;
 };
 constexpr Limits kStrategiesDefaults{120.0, 40, 20, 0.5};
 constexpr Limits kStachnissDefaults{150.0, 30, 20, 0.25};
@@ -115,11 +119,16 @@ struct Trial {
 };
 
 // Exactly `sightline explore --world W --strategy S --seed SEED --particles P
-// --max-distance M --max-decisions K --threads 1`.
-Trial RunTrial(const World& world, const std::string& strategy, uint64_t seed,
+// --max-distance M --max-decisions K --threads 1` (with --laser-range and
+// --odometry-noise-scale when the limits set them).
+Trial RunTrial(const World& world_in, const std::string& strategy, uint64_t seed,
                const Limits& limits) {
   const auto start = std::chrono::steady_clock::now();
+  World world = world_in;
   exploration::ExplorerOptions o;
+  if (limits.laser_range_m > 0.0) world.laser.max_range_m = limits.laser_range_m;
+  for (double& a : world.odometry_noise.alphas) a *= limits.odometry_noise_scale;
+  for (double& a : o.rbpf.motion_alphas) a *= limits.odometry_noise_scale;
   o.strategy_name = strategy;
   o.rbpf.num_particles = limits.particles;
   o.rbpf.threads = 1;  // the suite parallelizes over trials
@@ -385,6 +394,8 @@ void RenderStrategies(const nlohmann::json& p, const Table& trials, const std::s
 }
 
 int RunStrategies(const ExploreSuiteArgs& a) {
+  if (a.laser_range_m != 0.0 || a.odometry_noise_scale != 1.0)
+    throw UsageError("--laser-range and --odometry-noise-scale: stachniss2005 only");
   const Limits limits = LimitsOf(a, kStrategiesDefaults);
   const auto [shard, shards] = report::ParseShard(a.shard);
   std::vector<std::string> world_paths, world_names;
@@ -508,7 +519,13 @@ std::vector<int> PickDecisions(const exploration::LoopResult& r) {
 }
 
 int RunStachniss2005(const ExploreSuiteArgs& a) {
-  const Limits limits = LimitsOf(a, kStachnissDefaults);
+  Limits limits = LimitsOf(a, kStachnissDefaults);
+  if (!(a.laser_range_m >= 0.0) || !std::isfinite(a.laser_range_m))
+    throw UsageError("--laser-range: must be a positive number of metres (0: the world's)");
+  if (!(a.odometry_noise_scale > 0.0) || !std::isfinite(a.odometry_noise_scale))
+    throw UsageError("--odometry-noise-scale: must be a positive factor");
+  limits.laser_range_m = a.laser_range_m;
+  limits.odometry_noise_scale = a.odometry_noise_scale;
   const std::string world_path = a.world.empty() ? FindWorld("loop") : FindWorld(a.world);
   const World world = io::ReadWorldFile(world_path);
   io::EnsureDirectory(a.out);
@@ -586,6 +603,9 @@ int RunStachniss2005(const ExploreSuiteArgs& a) {
                         " --max-distance " + D(limits.max_distance_m) + " --max-decisions " +
                         I(limits.max_decisions) + " --particles " + I(limits.particles) +
                         " --alpha " + D(limits.alpha);
+  if (limits.laser_range_m > 0.0) command += " --laser-range " + D(limits.laser_range_m);
+  if (limits.odometry_noise_scale != 1.0)
+    command += " --odometry-noise-scale " + D(limits.odometry_noise_scale);
   report::WriteJson({{"version", SIGHTLINE_VERSION},
                      {"command", command},
                      {"timing", {{"wall_s", wall_s}}},
@@ -596,7 +616,10 @@ int RunStachniss2005(const ExploreSuiteArgs& a) {
                        {"max_distance_m", limits.max_distance_m},
                        {"max_decisions", limits.max_decisions},
                        {"particles", limits.particles},
-                       {"alpha", limits.alpha}}}},
+                       {"alpha", limits.alpha},
+                       {"laser_range_m", limits.laser_range_m > 0.0 ? limits.laser_range_m
+                                                                    : world.laser.max_range_m},
+                       {"odometry_noise_scale", limits.odometry_noise_scale}}}},
                     (out / "suite.json").string());
   const std::string figures = report::DrawFigures(
       report::FindShipped(a.plot_script, "SIGHTLINE_SOURCE_DIR", ".", kStachnissScript),
@@ -660,10 +683,53 @@ int RunStachniss2005(const ExploreSuiteArgs& a) {
       md << " and a closing changes it by at most " << Fmt(largest_drop, "%.2f") << " nats";
     md << ", while the map entropy falls by " << Fmt(f.map_entropy - l.map_entropy, "%.1f")
        << " nats.";
+    // The trajectory entropy is the particles' spread: held against the
+    // true error, it says whether the filter knows how lost it is.
+    size_t worst = 0;
+    std::vector<double> ratios;
+    for (size_t i = 0; i < info.records.size(); ++i) {
+      const auto& r = info.records[i];
+      if (r.truth.pose_error_m > info.records[worst].truth.pose_error_m) worst = i;
+      if (r.pose_stddev_m > 0.0) ratios.push_back(r.truth.pose_error_m / r.pose_stddev_m);
+    }
+    std::sort(ratios.begin(), ratios.end());
+    // The largest fall of the trajectory entropy between two decisions: a
+    // loop closed whatever the action was called (an exploration path can
+    // come back onto mapped ground).
+    size_t fall = 0;
+    for (size_t i = 1; i < info.records.size(); ++i) {
+      const double d = info.records[i - 1].trajectory_entropy - info.records[i].trajectory_entropy;
+      const double best = fall == 0 ? 0.0
+                                    : info.records[fall - 1].trajectory_entropy -
+                                          info.records[fall].trajectory_entropy;
+      if (d > best) fall = i;
+    }
+    if (fall > 0) {
+      const auto& b = info.records[fall - 1];
+      const auto& n = info.records[fall];
+      const exploration::CandidateAction* c = b.decision.choice();
+      md << " Its largest fall, " << Fmt(b.trajectory_entropy, "%.2f") << " -> "
+         << Fmt(n.trajectory_entropy, "%.2f") << " nats, came with decision " << b.index << " ("
+         << (c ? std::string(exploration::ActionKindName(c->kind)) + " '" + c->label + "', " +
+                     Fmt(c->length_m, "%.0f") + " m"
+               : std::string("no action"))
+         << "): position error " << Fmt(b.truth.pose_error_m, "%.2f") << " -> "
+         << Fmt(n.truth.pose_error_m, "%.2f") << " m, particle spread "
+         << Fmt(b.pose_stddev_m, "%.2f") << " -> " << Fmt(n.pose_stddev_m, "%.2f") << " m.";
+    }
+    const auto& w = info.records[worst];
+    md << " The best particle's position error peaked at " << Fmt(w.truth.pose_error_m, "%.2f")
+       << " m (decision " << w.index << ") where the particles' own position spread was "
+       << Fmt(w.pose_stddev_m, "%.2f") << " m";
+    if (!ratios.empty())
+      md << "; over the run the error was a median " << Fmt(ratios[ratios.size() / 2], "%.1f")
+         << " times the spread";
+    md << ".";
     if (h_max - h_min < 1.0) {
-      md << " A flat trajectory term is what exploration's RBPF gives where the laser sees "
-            "walls: its Laplace proposal (a Gaussian at each particle's scan-matched pose, with "
-            "the odometry prior) keeps the particles close together, so the pose posterior does "
+      md << " A flat trajectory term is what exploration's RBPF gives: its Laplace proposal (a "
+            "Gaussian at each particle's scan-matched pose, with the odometry prior) keeps the "
+            "particles close together, closer than the error they share (when the error is "
+            "several times the spread, the filter is overconfident), so the pose posterior does "
             "not spread as the paper's did, and the map term carries the choice of actions.";
     }
   }
@@ -717,6 +783,14 @@ void AddExploreSuiteOptions(CLI::App* report, ExploreSuiteArgs* args) {
                          D(kStrategiesDefaults.alpha) + ", " + D(kStachnissDefaults.alpha) + ")");
   report->add_option("--world", args->world, "stachniss2005: world (default: loop)");
   report->add_option("--seed", args->seed, "stachniss2005: seed")->capture_default_str();
+  report->add_option("--laser-range", args->laser_range_m,
+                     "stachniss2005: the laser's range, m (default: the world's; the paper's "
+                     "loop experiment had a short one)");
+  report
+      ->add_option("--odometry-noise-scale", args->odometry_noise_scale,
+                   "stachniss2005: multiply the robot's odometry noise and the filters' motion "
+                   "models by this")
+      ->capture_default_str();
 }
 
 bool IsExploreSuite(const std::string& suite) {
