@@ -353,6 +353,8 @@ std::vector<std::string> StrategyNames() {
   return {"infogain", "astar", "dfs", "return-to-origin", "return-to-nearest", "nearest-frontier"};
 }
 
+double DefaultAlpha(const std::string& strategy) { return strategy == "infogain" ? 0.25 : 0.5; }
+
 std::unique_ptr<Strategy> MakeStrategy(const std::string& name, const StrategyOptions& options) {
   if (name == "infogain") return std::make_unique<InfoGainStrategy>(options);
   if (name == "nearest-frontier") return std::make_unique<NearestFrontierStrategy>();

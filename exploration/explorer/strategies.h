@@ -92,6 +92,13 @@ class Strategy {
 // Throws InputError for an unknown name (the message lists the valid ones).
 std::unique_ptr<Strategy> MakeStrategy(const std::string& name, const StrategyOptions& options);
 std::vector<std::string> StrategyNames();
+// The alpha a strategy runs with when none is given. infogain: 0.25 nats per
+// metre; over eight hospital seeds it ended with a lower mean map and camera
+// error than nearest-frontier at comparable distance, where 0.5 was worse on
+// every seed (tools/bench/results/exploration.md), and the paper's scenarios
+// choose as the paper does at 0.25, not at 0.5 (scenarios_test.cc). astar:
+// Meger's middle alpha, 0.5. The others ignore it.
+double DefaultAlpha(const std::string& strategy);
 
 // E[I] and utility (gain - alpha * cost) of every candidate, in parallel;
 // deterministic for the context's rng whatever the thread count.

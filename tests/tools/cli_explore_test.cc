@@ -99,6 +99,33 @@ TEST(CliExplore, SensorOverridesReachTheRunAndItsSummary) {
   EXPECT_NE(bad.err.find("--odometry-noise-scale"), std::string::npos) << bad.err;
 }
 
+// Without --alpha each strategy runs with its own default (infogain 0.25
+// nats per metre, astar Meger's 0.5); a given one is used as it is.
+TEST(CliExplore, AlphaDefaultsPerStrategy) {
+  const auto alpha_of = [](const std::vector<std::string>& extra, const std::string& name) {
+    const std::string out = testing::ScratchDir() + "/explore_alpha_" + name;
+    std::vector<std::string> args = {"explore",
+                                     "--world",
+                                     testing::DataPath("worlds/corridor/world.yaml"),
+                                     "--max-decisions",
+                                     "1",
+                                     "--particles",
+                                     "5",
+                                     "--out",
+                                     out};
+    args.insert(args.end(), extra.begin(), extra.end());
+    const testing::CliResult r = testing::RunCli(args);
+    EXPECT_EQ(r.code, kExitOk) << r.err;
+    std::ifstream in(out + "/summary.json");
+    const nlohmann::json s = nlohmann::json::parse(in);
+    EXPECT_TRUE(s["replan_after_m"].is_null());
+    return s["alpha"].get<double>();
+  };
+  EXPECT_DOUBLE_EQ(alpha_of({"--strategy", "infogain"}, "infogain"), 0.25);
+  EXPECT_DOUBLE_EQ(alpha_of({"--strategy", "astar"}, "astar"), 0.5);
+  EXPECT_DOUBLE_EQ(alpha_of({"--strategy", "infogain", "--alpha", "0.7"}, "given"), 0.7);
+}
+
 TEST(CliExplore, UnknownStrategyIsAUsageError) {
   const testing::CliResult r =
       testing::RunCli({"explore", "--world", testing::DataPath("worlds/corridor/world.yaml"),

@@ -1,10 +1,12 @@
 // sightline explore: the online exploration loop in simulation (issue #6):
 // simulator -> RBPF + camera EKF -> strategy -> path -> simulator, through the
 // same Explorer API a robot driver uses (exploration/explorer/explorer.h).
+#include <cmath>
 #include <csignal>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <limits>
 #include <nlohmann/json.hpp>
 
 #include "exploration/explorer/exploration_loop.h"
@@ -30,6 +32,7 @@ struct ExploreArgs {
   uint64_t seed = 1;
   double laser_range_m = 0.0;  // 0: the world's
   double odometry_noise_scale = 1.0;
+  double alpha = std::numeric_limits<double>::quiet_NaN();  // NaN: the strategy's default
   std::string proposal = "laplace";
   std::string ekf_motion = "fix";
   exploration::ExplorerOptions options;
@@ -55,6 +58,8 @@ int RunExplore(ExploreArgs args) {
   // Filters configured from the world's sensor models.
   exploration::ExplorerOptions& o = args.options;
   ConfigureExplorerForWorld(world, &o);
+  o.strategy.alpha =
+      std::isnan(args.alpha) ? exploration::DefaultAlpha(o.strategy_name) : args.alpha;
   o.rbpf.proposal = args.proposal == "sampled" ? rbpf::RbpfOptions::Proposal::kSampled
                                                : rbpf::RbpfOptions::Proposal::kLaplace;
   o.ekf_motion =
@@ -173,6 +178,9 @@ int RunExplore(ExploreArgs args) {
       {"strategy", o.strategy_name},
       {"alpha", o.strategy.alpha},
       {"seed", args.seed},
+      {"replan_after_m", args.loop.max_execution_m >= 1e9
+                             ? nlohmann::json(nullptr)
+                             : nlohmann::json(args.loop.max_execution_m)},
       {"particles", o.rbpf.num_particles},
       {"proposal", args.proposal},
       {"proposal_information_scale", o.rbpf.proposal_information_scale},
@@ -234,9 +242,9 @@ void AddExploreCommand(CLI::App* app, CommandRunner* selected) {
   ex->add_option("--strategy", o.strategy_name, names)
       ->check(CLI::IsMember(exploration::StrategyNames()))
       ->capture_default_str();
-  ex->add_option("--alpha", o.strategy.alpha,
-                 "infogain: nats per unit of path cost; astar: Meger's alpha in [0, 1]")
-      ->capture_default_str();
+  ex->add_option("--alpha", args->alpha,
+                 "infogain: nats per unit of path cost (default 0.25); astar: Meger's alpha in "
+                 "[0, 1] (default 0.5)");
   ex->add_option("--seed", args->seed, "random seed (simulator and filters)")
       ->capture_default_str();
   ex->add_option("--max-distance", args->loop.max_distance_m, "stop after this many metres")
