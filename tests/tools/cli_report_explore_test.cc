@@ -246,6 +246,10 @@ TEST(StachnissReport, EntropyTimelineUtilitiesAndActionKinds) {
   const std::string md = ReadText(dir + "/report.md");
   EXPECT_NE(md.find("sightline report --suite stachniss2005"), std::string::npos);
   EXPECT_NE(md.find("Fig. 7"), std::string::npos);
+  // By default the paper's setting: a 4 m laser and 3x the odometry noise.
+  const nlohmann::json suite = nlohmann::json::parse(ReadText(dir + "/suite.json"));
+  EXPECT_DOUBLE_EQ(suite["parameters"]["laser_range_m"].get<double>(), 4.0);
+  EXPECT_DOUBLE_EQ(suite["parameters"]["odometry_noise_scale"].get<double>(), 3.0);
   // The comparison with the paper quotes the trajectory entropy's range from
   // the timeline.
   double lo = e.Num(0, "trajectory_entropy"), hi = lo;

@@ -42,7 +42,7 @@ constexpr const char* kStachnissScript = "tools/report/plot_stachniss2005.py";
 constexpr const char* kLoopWorld = "worlds/loop/world.yaml";
 
 // Defaults of the limits per suite (a strategies trial is a few minutes of
-// one core at most; the stachniss2005 run about a minute).
+// one core at most; the stachniss2005 run two to three minutes).
 // alpha: infogain's cost weight (nats per metre of cost) and astar's
 // Meger alpha. stachniss2005 runs infogain at 0.25, where the paper's
 // scenarios choose as the paper does (tests/exploration/explorer/
@@ -58,7 +58,12 @@ struct Limits {
   double odometry_noise_scale = 1.0;
 };
 constexpr Limits kStrategiesDefaults{120.0, 40, 20, 0.5};
-constexpr Limits kStachnissDefaults{150.0, 30, 20, 0.25};
+// stachniss2005 in the paper's setting, where the robot gets lost enough
+// for its trajectory entropy to climb and fall (the loop world's own 8 m
+// laser and odometry keep it flat): a 4 m laser, 3x the odometry noise and
+// 80 particles, with which the particles' spread comes within 2.2x of the
+// true error (5.6x with 20; docs/reports/stachniss2005/report.md).
+constexpr Limits kStachnissDefaults{150.0, 30, 80, 0.25, 4.0, 3.0};
 
 Limits LimitsOf(const ExploreSuiteArgs& a, const Limits& defaults) {
   Limits l = defaults;
@@ -394,7 +399,7 @@ void RenderStrategies(const nlohmann::json& p, const Table& trials, const std::s
 }
 
 int RunStrategies(const ExploreSuiteArgs& a) {
-  if (a.laser_range_m != 0.0 || a.odometry_noise_scale != 1.0)
+  if (a.laser_range_m >= 0.0 || a.odometry_noise_scale >= 0.0)
     throw UsageError("--laser-range and --odometry-noise-scale: stachniss2005 only");
   const Limits limits = LimitsOf(a, kStrategiesDefaults);
   const auto [shard, shards] = report::ParseShard(a.shard);
@@ -520,12 +525,12 @@ std::vector<int> PickDecisions(const exploration::LoopResult& r) {
 
 int RunStachniss2005(const ExploreSuiteArgs& a) {
   Limits limits = LimitsOf(a, kStachnissDefaults);
-  if (!(a.laser_range_m >= 0.0) || !std::isfinite(a.laser_range_m))
-    throw UsageError("--laser-range: must be a positive number of metres (0: the world's)");
-  if (!(a.odometry_noise_scale > 0.0) || !std::isfinite(a.odometry_noise_scale))
+  if (!std::isfinite(a.laser_range_m))
+    throw UsageError("--laser-range: must be a number of metres (0: the world's)");
+  if (!std::isfinite(a.odometry_noise_scale) || a.odometry_noise_scale == 0.0)
     throw UsageError("--odometry-noise-scale: must be a positive factor");
-  limits.laser_range_m = a.laser_range_m;
-  limits.odometry_noise_scale = a.odometry_noise_scale;
+  if (a.laser_range_m >= 0.0) limits.laser_range_m = a.laser_range_m;
+  if (a.odometry_noise_scale > 0.0) limits.odometry_noise_scale = a.odometry_noise_scale;
   const std::string world_path = a.world.empty() ? FindWorld("loop") : FindWorld(a.world);
   const World world = io::ReadWorldFile(world_path);
   io::EnsureDirectory(a.out);
@@ -603,9 +608,8 @@ int RunStachniss2005(const ExploreSuiteArgs& a) {
                         " --max-distance " + D(limits.max_distance_m) + " --max-decisions " +
                         I(limits.max_decisions) + " --particles " + I(limits.particles) +
                         " --alpha " + D(limits.alpha);
-  if (limits.laser_range_m > 0.0) command += " --laser-range " + D(limits.laser_range_m);
-  if (limits.odometry_noise_scale != 1.0)
-    command += " --odometry-noise-scale " + D(limits.odometry_noise_scale);
+  command += " --laser-range " + D(limits.laser_range_m) + " --odometry-noise-scale " +
+             D(limits.odometry_noise_scale);
   report::WriteJson({{"version", SIGHTLINE_VERSION},
                      {"command", command},
                      {"timing", {{"wall_s", wall_s}}},
@@ -776,7 +780,8 @@ void AddExploreSuiteOptions(CLI::App* report, ExploreSuiteArgs* args) {
                          I(kStachnissDefaults.max_decisions) + ")");
   report->add_option("--particles", args->particles,
                      "strategies, stachniss2005: RBPF particles (default " +
-                         I(kStrategiesDefaults.particles) + ")");
+                         I(kStrategiesDefaults.particles) + ", " + I(kStachnissDefaults.particles) +
+                         ")");
   report->add_option("--alpha", args->alpha,
                      "strategies, stachniss2005: infogain's cost weight and astar's alpha "
                      "(default " +
@@ -784,13 +789,11 @@ void AddExploreSuiteOptions(CLI::App* report, ExploreSuiteArgs* args) {
   report->add_option("--world", args->world, "stachniss2005: world (default: loop)");
   report->add_option("--seed", args->seed, "stachniss2005: seed")->capture_default_str();
   report->add_option("--laser-range", args->laser_range_m,
-                     "stachniss2005: the laser's range, m (default: the world's; the paper's "
-                     "loop experiment had a short one)");
-  report
-      ->add_option("--odometry-noise-scale", args->odometry_noise_scale,
-                   "stachniss2005: multiply the robot's odometry noise and the filters' motion "
-                   "models by this")
-      ->capture_default_str();
+                     "stachniss2005: the laser's range, m (default 4, the paper's short "
+                     "laser; 0: the world's)");
+  report->add_option("--odometry-noise-scale", args->odometry_noise_scale,
+                     "stachniss2005: multiply the robot's odometry noise and the filters' motion "
+                     "models by this (default 3)");
 }
 
 bool IsExploreSuite(const std::string& suite) {

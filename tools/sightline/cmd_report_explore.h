@@ -40,8 +40,10 @@ struct ExploreSuiteArgs {
   // stachniss2005
   std::string world;  // default: the loop world
   uint64_t seed = 1;
-  double laser_range_m = 0.0;         // 0: the world's
-  double odometry_noise_scale = 1.0;  // the robot's odometry noise and the filters' models
+  // Negative: the suite's default (the paper's setting: a 4 m laser and 3x
+  // the world's odometry noise); a laser range of 0: the world's.
+  double laser_range_m = -1.0;
+  double odometry_noise_scale = -1.0;  // the robot's odometry noise and the filters' models
 };
 
 // Registers the options only these suites use on the `report` subcommand.
