@@ -62,7 +62,7 @@ constexpr Limits kStrategiesDefaults{120.0, 40, 20, 0.5};
 // for its trajectory entropy to climb and fall (the loop world's own 8 m
 // laser and odometry keep it flat): a 4 m laser, 3x the odometry noise and
 // 80 particles, with which the particles' spread comes within 2.2x of the
-// true error (5.6x with 20; docs/reports/stachniss2005/report.md).
+// true error (5.6x with 20; tools/bench/results/exploration.md, session 6).
 constexpr Limits kStachnissDefaults{150.0, 30, 80, 0.25, 4.0, 3.0};
 
 Limits LimitsOf(const ExploreSuiteArgs& a, const Limits& defaults) {
