@@ -246,9 +246,14 @@ LoopResult RunExploration(const World& world, sim::Simulator* sim, Explorer* exp
     rec.map_entropy = explorer->rbpf().MapEntropy();
     rec.trajectory_entropy = explorer->rbpf().TrajectoryEntropy();
     if (explorer->rbpf().initialized()) {
+      // About the best particle, the pose that is reported and scored:
+      // E|x_i - x_best|^2 = var x + var y + |mean - x_best|^2.
+      const rbpf::RbpfMapper& f = explorer->rbpf();
       Eigen::Matrix3d cov;
-      explorer->rbpf().PoseMean(&cov);
-      rec.pose_stddev_m = std::sqrt(std::max(0.0, cov(0, 0) + cov(1, 1)));
+      const Pose2 mean = f.PoseMean(&cov);
+      const Pose2& best = f.particles()[static_cast<size_t>(f.BestParticleIndex())].pose;
+      rec.pose_stddev_m = std::sqrt(std::max(
+          0.0, cov(0, 0) + cov(1, 1) + (mean.translation() - best.translation()).squaredNorm()));
     }
     const camnet::Uncertainty cam = explorer->ekf().CameraMapUncertainty();
     rec.camera_trace = cam.trace;

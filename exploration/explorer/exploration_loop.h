@@ -61,9 +61,10 @@ struct DecisionRecord {
   Pose2 true_pose;
   double map_entropy = 0.0;
   double trajectory_entropy = 0.0;
-  // The particles' position spread now, sqrt(var x + var y) of their
-  // weighted poses (RbpfMapper::PoseMean): what the RBPF believes its
-  // position error to be, to hold against truth.pose_error_m.
+  // The particles' position spread at the last update: their weighted RMS
+  // distance from the best particle, whose pose is the estimate (so it is
+  // what the RBPF believes that estimate's error to be, to hold against
+  // truth.pose_error_m).
   double pose_stddev_m = 0.0;
   double camera_trace = 0.0;
   double camera_entropy = 0.0;

@@ -316,7 +316,7 @@ TEST(StachnissReport, SensorOverridesAndTheLargestEntropyFall) {
   const std::string md = ReadText(dir + "/report.md");
   const std::string key = "Its largest fall, ";
   const size_t at = md.find(key);
-  if (fall == 0.0) {
+  if (fall < 0.01) {
     EXPECT_EQ(at, std::string::npos) << md;
   } else {
     ASSERT_NE(at, std::string::npos) << md;

@@ -33,19 +33,34 @@ def row(d):
             f"{u.get('gated', 0)} / {u.get('updated', 0)} | {median:.2f} s |")
 
 
-def at_distance(d, limit):
+def decisions(d):
     dec = list(csv.DictReader(open(d + "/decisions.csv")))
-    rows = [x for x in dec if float(x["distance_m"]) <= limit + 1e-9]
-    return rows[-1] if rows else dec[0]
+    if not dec:
+        sys.exit(f"{d}/decisions.csv: no decisions")
+    return dec
+
+
+def at_distance(d, limit):
+    rows = [x for x in decisions(d) if float(x["distance_m"]) <= limit + 1e-9]
+    if not rows:
+        sys.exit(f"{d}/decisions.csv: no decision at or below {limit:.0f} m")
+    return rows[-1]
 
 
 def median(values):
     v = sorted(values)
-    return v[len(v) // 2] if v else float("nan")
+    if not v:
+        return float("nan")
+    m = len(v) // 2
+    return v[m] if len(v) % 2 else 0.5 * (v[m - 1] + v[m])
+
+
+def camera(mapped, error_m):
+    return f"{float(error_m):.3f} m" if int(mapped) > 0 else "-"
 
 
 def run_stats(d):
-    dec = list(csv.DictReader(open(d + "/decisions.csv")))
+    dec = decisions(d)
     dist = [float(x["distance_m"]) for x in dec]
     hops = [b - a for a, b in zip(dist, dist[1:]) if b > a]
     return median(float(x["pose_error_m"]) for x in dec), median(hops)
@@ -57,15 +72,19 @@ def matched(pairs):
           "median hop base / other |")
     print("|---:|---:|---|---:|---|---|---|")
     for pair in pairs:
-        base, other = pair.split(":")
+        base, sep, other = pair.rpartition(":")
+        if not sep or not base or not other:
+            sys.exit(f"--matched: '{pair}' is not BASE:OTHER")
         s = json.load(open(base + "/summary.json"))
         o = at_distance(other, s["distance_m"])
         pb, hb = run_stats(base)
         po, ho = run_stats(other)
         print(f"| {s['seed']} | {s['distance_m']:.0f} m | {100 * s['explored_fraction']:.1f} % / "
-              f"{100 * s['map_error']:.2f} % / {s['camera_median_error_m']:.3f} m | "
+              f"{100 * s['map_error']:.2f} % / "
+              f"{camera(s['cameras_mapped'], s['camera_median_error_m'])} | "
               f"{float(o['distance_m']):.0f} m | {100 * float(o['explored_fraction']):.1f} % / "
-              f"{100 * float(o['map_error']):.2f} % / {float(o['camera_median_error_m']):.3f} m | "
+              f"{100 * float(o['map_error']):.2f} % / "
+              f"{camera(o['cameras_mapped'], o['camera_median_error_m'])} | "
               f"{pb:.3f} / {po:.3f} m | {hb:.1f} / {ho:.1f} m |")
 
 

@@ -244,7 +244,8 @@ void AddExploreCommand(CLI::App* app, CommandRunner* selected) {
       ->capture_default_str();
   ex->add_option("--alpha", args->alpha,
                  "infogain: nats per unit of path cost (default 0.25); astar: Meger's alpha in "
-                 "[0, 1] (default 0.5)");
+                 "[0, 1] (default 0.5)")
+      ->check(FiniteNumber(0.0, false));
   ex->add_option("--seed", args->seed, "random seed (simulator and filters)")
       ->capture_default_str();
   ex->add_option("--max-distance", args->loop.max_distance_m, "stop after this many metres")
@@ -263,7 +264,7 @@ void AddExploreCommand(CLI::App* app, CommandRunner* selected) {
   ex->add_option("--proposal-information-scale", o.rbpf.proposal_information_scale,
                  "laplace proposal: the scan's information per beam as a fraction of "
                  "1/likelihood_sigma^2 (neighbouring beams are not independent)")
-      ->check(CLI::PositiveNumber)
+      ->check(FiniteNumber(0.0, true))
       ->capture_default_str();
   ex->add_option("--gain-samples", o.strategy.gain_samples,
                  "particles drawn per action for E[I] (Stachniss Eq. 20 uses 1)")
@@ -271,11 +272,14 @@ void AddExploreCommand(CLI::App* app, CommandRunner* selected) {
   ex->add_option("--threads", o.strategy.threads, "worker threads, 0 = all cores")
       ->capture_default_str();
   ex->add_option("--laser-range", args->laser_range_m,
-                 "override the world's laser range, m (Stachniss Sec. VI-D uses a short one)");
+                 "override the world's laser range, m (Stachniss Sec. VI-D uses a short one; "
+                 "0: the world's)")
+      ->check(FiniteNumber(0.0, false));
   ex->add_option("--odometry-noise-scale", args->odometry_noise_scale,
-                 "multiply the world's odometry noise (simulated robot, EKF) and the RBPF's "
-                 "motion model by this")
-      ->check(CLI::PositiveNumber)
+                 "multiply the world's odometry noise (the simulated robot and the EKF's "
+                 "wheel odometry) and the RBPF's motion model by this (not "
+                 "--ekf-motion-alphas)")
+      ->check(FiniteNumber(0.0, true))
       ->capture_default_str();
   ex->add_option("--ekf-motion", args->ekf_motion,
                  "the camera EKF's robot motion: fix (wheel odometry plus the RBPF's pose and "

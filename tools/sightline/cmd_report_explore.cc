@@ -42,7 +42,7 @@ constexpr const char* kStachnissScript = "tools/report/plot_stachniss2005.py";
 constexpr const char* kLoopWorld = "worlds/loop/world.yaml";
 
 // Defaults of the limits per suite (a strategies trial is a few minutes of
-// one core at most; the stachniss2005 run two to three minutes).
+// one core at most; the stachniss2005 run one to three minutes).
 // alpha: infogain's cost weight (nats per metre of cost) and astar's
 // Meger alpha. stachniss2005 runs infogain at 0.25, where the paper's
 // scenarios choose as the paper does (tests/exploration/explorer/
@@ -61,8 +61,8 @@ constexpr Limits kStrategiesDefaults{120.0, 40, 20, 0.5};
 // stachniss2005 in the paper's setting, where the robot gets lost enough
 // for its trajectory entropy to climb and fall (the loop world's own 8 m
 // laser and odometry keep it flat): a 4 m laser, 3x the odometry noise and
-// 80 particles, with which the particles' spread comes within 2.2x of the
-// true error (5.6x with 20; tools/bench/results/exploration.md, session 6).
+// 80 particles, with which the particles' spread comes within 1.6x of the
+// true error (5.0x with 20; tools/bench/results/exploration.md, session 6).
 constexpr Limits kStachnissDefaults{150.0, 30, 80, 0.25, 4.0, 3.0};
 
 Limits LimitsOf(const ExploreSuiteArgs& a, const Limits& defaults) {
@@ -123,9 +123,9 @@ struct Trial {
   double wall_s = 0.0;
 };
 
-// Exactly `sightline explore --world W --strategy S --seed SEED --particles P
-// --max-distance M --max-decisions K --threads 1` (with --laser-range and
-// --odometry-noise-scale when the limits set them).
+// Exactly `sightline explore --world W --strategy S --alpha A --seed SEED
+// --particles P --max-distance M --max-decisions K --threads 1` (with
+// --laser-range and --odometry-noise-scale when the limits set them).
 Trial RunTrial(const World& world_in, const std::string& strategy, uint64_t seed,
                const Limits& limits) {
   const auto start = std::chrono::steady_clock::now();
@@ -708,7 +708,9 @@ int RunStachniss2005(const ExploreSuiteArgs& a) {
                                           info.records[fall].trajectory_entropy;
       if (d > best) fall = i;
     }
-    if (fall > 0) {
+    // Falls below 0.01 nats are rounding, not a loop closed.
+    if (fall > 0 &&
+        info.records[fall - 1].trajectory_entropy - info.records[fall].trajectory_entropy >= 0.01) {
       const auto& b = info.records[fall - 1];
       const auto& n = info.records[fall];
       const exploration::CandidateAction* c = b.decision.choice();
@@ -788,12 +790,16 @@ void AddExploreSuiteOptions(CLI::App* report, ExploreSuiteArgs* args) {
                          D(kStrategiesDefaults.alpha) + ", " + D(kStachnissDefaults.alpha) + ")");
   report->add_option("--world", args->world, "stachniss2005: world (default: loop)");
   report->add_option("--seed", args->seed, "stachniss2005: seed")->capture_default_str();
-  report->add_option("--laser-range", args->laser_range_m,
-                     "stachniss2005: the laser's range, m (default 4, the paper's short "
-                     "laser; 0: the world's)");
-  report->add_option("--odometry-noise-scale", args->odometry_noise_scale,
-                     "stachniss2005: multiply the robot's odometry noise and the filters' motion "
-                     "models by this (default 3)");
+  report
+      ->add_option("--laser-range", args->laser_range_m,
+                   "stachniss2005: the laser's range, m (default 4, the paper's short "
+                   "laser; 0: the world's)")
+      ->check(FiniteNumber(0.0, false));
+  report
+      ->add_option("--odometry-noise-scale", args->odometry_noise_scale,
+                   "stachniss2005: multiply the robot's odometry noise and the filters' motion "
+                   "models by this (default 3)")
+      ->check(FiniteNumber(0.0, true));
 }
 
 bool IsExploreSuite(const std::string& suite) {

@@ -1,10 +1,24 @@
 #include "tools/sightline/command.h"
 
+#include <cmath>
 #include <iostream>
 
 #include "estimation/geometry/error.h"
 
 namespace sightline::cli {
+
+CLI::Validator FiniteNumber(double min, bool strict) {
+  const std::string bound = (strict ? "above " : "at least ") + CLI::detail::to_string(min);
+  return CLI::Validator(
+      [min, strict, bound](std::string& text) -> std::string {
+        double v = 0.0;
+        if (!CLI::detail::lexical_cast(text, v) || !std::isfinite(v) || v < min ||
+            (strict && v == min))
+          return "must be a finite number " + bound + ", not '" + text + "'";
+        return "";
+      },
+      "NUMBER " + bound);
+}
 
 CLI::App* AddCommand(CLI::App* app, const std::string& name, const std::string& description,
                      CommandRunner* selected, CommandRunner run) {

@@ -38,6 +38,11 @@ void AddCrosscheckCommand(CLI::App* app, CommandRunner* selected);
 void AddExploreCommand(CLI::App* app, CommandRunner* selected);
 void AddReportCommand(CLI::App* app, CommandRunner* selected);
 
+// Option checks CLI11's ranges miss: NaN passes CLI::PositiveNumber (every
+// comparison with it is false). A finite number at least 'min' (or, with
+// 'strict', above it).
+CLI::Validator FiniteNumber(double min, bool strict);
+
 // Builds the whole tool; main() and the CLI tests call it.
 int RunSightline(int argc, char** argv);
 
