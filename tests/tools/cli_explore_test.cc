@@ -97,6 +97,13 @@ TEST(CliExplore, SensorOverridesReachTheRunAndItsSummary) {
                        "--odometry-noise-scale", "0", "--out", out + "_bad"});
   EXPECT_EQ(bad.code, kExitUsage) << bad.err;
   EXPECT_NE(bad.err.find("--odometry-noise-scale"), std::string::npos) << bad.err;
+  // NaN passes CLI11's own ranges; these options refuse it.
+  for (const char* option : {"--alpha", "--odometry-noise-scale", "--proposal-information-scale"}) {
+    const testing::CliResult nan =
+        testing::RunCli({"explore", "--world", testing::DataPath("worlds/corridor/world.yaml"),
+                         option, "nan", "--out", out + "_nan"});
+    EXPECT_EQ(nan.code, kExitUsage) << option << ": " << nan.err;
+  }
 }
 
 // Without --alpha each strategy runs with its own default (infogain 0.25

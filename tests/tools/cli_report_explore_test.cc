@@ -284,6 +284,12 @@ TEST(ExploreSuites, BadCommandLines) {
       RunCli({"report", "--suite", "stachniss2005", "--odometry-noise-scale", "0", "--out", out})
           .code,
       kExitUsage);
+  // Negative or NaN values are refused, not taken for "the default".
+  for (const char* v : {"-3", "nan"}) {
+    EXPECT_EQ(RunCli({"report", "--suite", "stachniss2005", "--laser-range", v, "--out", out}).code,
+              kExitUsage)
+        << v;
+  }
 }
 
 // The paper's setting (short laser, noisy odometry) reaches the run, its
