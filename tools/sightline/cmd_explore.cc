@@ -48,10 +48,7 @@ std::string Csv(const std::string& s) {
 
 int RunExplore(ExploreArgs args) {
   World world = io::ReadWorldFile(args.world);
-  if (args.laser_range_m > 0.0) world.laser.max_range_m = args.laser_range_m;
-  // The robot's odometry noise and the filters' motion models alike.
-  for (double& a : world.odometry_noise.alphas) a *= args.odometry_noise_scale;
-  for (double& a : args.options.rbpf.motion_alphas) a *= args.odometry_noise_scale;
+  ApplySensorOverrides(args.laser_range_m, args.odometry_noise_scale, &world, &args.options);
   io::EnsureDirectory(args.out);
   const std::filesystem::path out(args.out);
 

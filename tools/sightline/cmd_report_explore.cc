@@ -131,9 +131,7 @@ Trial RunTrial(const World& world_in, const std::string& strategy, uint64_t seed
   const auto start = std::chrono::steady_clock::now();
   World world = world_in;
   exploration::ExplorerOptions o;
-  if (limits.laser_range_m > 0.0) world.laser.max_range_m = limits.laser_range_m;
-  for (double& a : world.odometry_noise.alphas) a *= limits.odometry_noise_scale;
-  for (double& a : o.rbpf.motion_alphas) a *= limits.odometry_noise_scale;
+  ApplySensorOverrides(limits.laser_range_m, limits.odometry_noise_scale, &world, &o);
   o.strategy_name = strategy;
   o.rbpf.num_particles = limits.particles;
   o.rbpf.threads = 1;  // the suite parallelizes over trials

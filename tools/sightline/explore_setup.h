@@ -12,6 +12,17 @@
 
 namespace sightline::cli {
 
+// Sensitivity overrides, applied before ConfigureExplorerForWorld: a laser
+// range (> 0; else the world's) and a factor on the odometry noise of the
+// simulated robot (and so of the EKF's wheel odometry) and of the RBPF's
+// motion model.
+inline void ApplySensorOverrides(double laser_range_m, double odometry_noise_scale, World* world,
+                                 exploration::ExplorerOptions* o) {
+  if (laser_range_m > 0.0) world->laser.max_range_m = laser_range_m;
+  for (double& a : world->odometry_noise.alphas) a *= odometry_noise_scale;
+  for (double& a : o->rbpf.motion_alphas) a *= odometry_noise_scale;
+}
+
 // The filters' sensor models and the costmap's robot radius from the world.
 inline void ConfigureExplorerForWorld(const World& world, exploration::ExplorerOptions* o) {
   exploration::ConfigureForWorld(world, o);
