@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
+#include <tuple>
 
 #include "tests/support/cli_runner.h"
 #include "tests/support/report_files.h"
@@ -172,6 +173,69 @@ TEST_F(StrategiesReportTest, SummaryAndReportStateMeansCommandVersionAndSeeds) {
             nlohmann::json({1, 2}));
 }
 
+// paired.csv: per seed, infogain against nearest-frontier (the default
+// baseline) at the shorter run's total distance: the shorter run's final
+// state (trials.csv) against the other's last decision at or below it
+// (timeline.csv). Alphas: each strategy's default (infogain 0.25).
+TEST_F(StrategiesReportTest, PairedAgainstTheBaselineAtComparableDistance) {
+  ASSERT_EQ(result_->code, 0) << result_->err;
+  const Csv trials = ReadCsv(File("trials.csv"));
+  const Csv timeline = ReadCsv(File("timeline.csv"));
+  const Csv paired = ReadCsv(File("paired.csv"));
+  ASSERT_EQ(paired.rows.size(), 2u);
+  const auto trial = [&](const std::string& strategy, const std::string& seed) {
+    for (size_t i = 0; i < trials.rows.size(); ++i)
+      if (trials.rows[i].at("strategy") == strategy && trials.rows[i].at("seed") == seed) return i;
+    ADD_FAILURE() << strategy << " " << seed;
+    return size_t{0};
+  };
+  for (size_t k = 0; k < paired.rows.size(); ++k) {
+    const auto& row = paired.rows[k];
+    const std::string seed = row.at("seed");
+    SCOPED_TRACE("seed " + seed);
+    EXPECT_EQ(row.at("strategy"), "infogain");
+    EXPECT_EQ(row.at("baseline"), "nearest-frontier");
+    const size_t b = trial("nearest-frontier", seed), o = trial("infogain", seed);
+    const double d = std::min(trials.Num(b, "distance_m"), trials.Num(o, "distance_m"));
+    EXPECT_NEAR(paired.Num(k, "compared_at_m"), d, 1e-3 * d);
+    for (const auto& [prefix, strategy, t] :
+         {std::make_tuple(std::string("baseline_"), std::string("nearest-frontier"), b),
+          std::make_tuple(std::string(""), std::string("infogain"), o)}) {
+      const double total = trials.Num(t, "distance_m");
+      if (total <= d + 1e-6) {  // the shorter run: its final state
+        EXPECT_EQ(row.at(prefix + "distance_m"), trials.rows[t].at("distance_m"));
+        EXPECT_EQ(row.at(prefix + "map_error"), trials.rows[t].at("map_error"));
+        EXPECT_EQ(row.at(prefix + "explored_fraction"), trials.rows[t].at("explored_fraction"));
+        continue;
+      }
+      // The longer run: its last decision at or below d.
+      size_t last = timeline.rows.size();
+      for (size_t i = 0; i < timeline.rows.size(); ++i) {
+        if (timeline.rows[i].at("strategy") == strategy && timeline.rows[i].at("seed") == seed &&
+            timeline.Num(i, "distance_m") <= d + 1e-6)
+          last = i;
+      }
+      ASSERT_LT(last, timeline.rows.size());
+      EXPECT_LE(paired.Num(k, prefix + "distance_m"), d + 1e-6);
+      EXPECT_EQ(row.at(prefix + "distance_m"), timeline.rows[last].at("distance_m"));
+      EXPECT_EQ(row.at(prefix + "map_error"), timeline.rows[last].at("map_error"));
+      EXPECT_EQ(row.at(prefix + "explored_fraction"), timeline.rows[last].at("explored_fraction"));
+    }
+  }
+  for (size_t i = 0; i < timeline.rows.size(); ++i) {
+    EXPECT_GE(timeline.Num(i, "map_error"), 0.0);
+    EXPECT_LE(timeline.Num(i, "map_error"), 1.0);
+    EXPECT_GE(timeline.Num(i, "cameras_mapped"), 0.0);
+  }
+  const std::string md = ReadText(File("report.md"));
+  EXPECT_NE(md.find("## Against nearest-frontier at comparable distance"), std::string::npos);
+  EXPECT_NE(md.find("alpha: infogain 0.25 (each strategy's default)"), std::string::npos);
+  const nlohmann::json p = nlohmann::json::parse(ReadText(File("suite.json")))["parameters"];
+  EXPECT_TRUE(p["alpha"].is_null());
+  EXPECT_EQ(p["alphas"]["infogain"], 0.25);
+  EXPECT_EQ(p["baseline"], "nearest-frontier");
+}
+
 TEST_F(StrategiesReportTest, ShardsMergeIntoTheUnshardedRun) {
   ASSERT_EQ(result_->code, 0) << result_->err;
   const std::string base = testing::ScratchDir() + "/strategies_shards";
@@ -276,6 +340,16 @@ TEST(ExploreSuites, BadCommandLines) {
                 .code,
             kExitUsage);
   EXPECT_EQ(RunCli({"report", "--suite", "strategies", "--shard", "0/2", "--out", out}).code,
+            kExitUsage);
+  // The baseline must be one of the suite's strategies, and only it has one.
+  EXPECT_EQ(RunCli({"report", "--suite", "strategies", "--strategies", "infogain,dfs", "--baseline",
+                    "nearest-frontier", "--out", out})
+                .code,
+            kExitUsage);
+  EXPECT_EQ(
+      RunCli({"report", "--suite", "stachniss2005", "--baseline", "infogain", "--out", out}).code,
+      kExitUsage);
+  EXPECT_EQ(RunCli({"report", "--suite", "strategies", "--alpha", "nan", "--out", out}).code,
             kExitUsage);
   // The sensor overrides belong to stachniss2005, and a zero noise is no robot.
   EXPECT_EQ(RunCli({"report", "--suite", "strategies", "--laser-range", "4", "--out", out}).code,

@@ -22,6 +22,7 @@
 
 #include "estimation/geometry/parallel.h"
 #include "exploration/explorer/exploration_loop.h"
+#include "exploration/explorer/strategies.h"
 #include "frontends/io/text_io.h"
 #include "frontends/io/world_file.h"
 #include "tools/sightline/command.h"
@@ -44,9 +45,10 @@ constexpr const char* kLoopWorld = "worlds/loop/world.yaml";
 // Defaults of the limits per suite (a strategies trial is a few minutes of
 // one core at most; the stachniss2005 run one to three minutes).
 // alpha: infogain's cost weight (nats per metre of cost) and astar's
-// Meger alpha. stachniss2005 runs infogain at 0.25, where the paper's
-// scenarios choose as the paper does (tests/exploration/explorer/
-// scenarios_test.cc); the strategies suite keeps the shared default 0.5.
+// Meger alpha; negative: each strategy's own default, as `sightline explore`
+// takes it (exploration::DefaultAlpha: infogain 0.25, astar 0.5).
+// stachniss2005 runs infogain at 0.25, where the paper's scenarios choose as
+// the paper does (tests/exploration/explorer/scenarios_test.cc).
 struct Limits {
   double max_distance_m;
   int max_decisions;
@@ -57,7 +59,7 @@ struct Limits {
   double laser_range_m = 0.0;
   double odometry_noise_scale = 1.0;
 };
-constexpr Limits kStrategiesDefaults{120.0, 40, 20, 0.5};
+constexpr Limits kStrategiesDefaults{120.0, 40, 20, -1.0};
 // stachniss2005 in the paper's setting, where the robot gets lost enough
 // for its trajectory entropy to climb and fall (the loop world's own 8 m
 // laser and odometry keep it flat): a 4 m laser, 3x the odometry noise and
@@ -72,6 +74,10 @@ Limits LimitsOf(const ExploreSuiteArgs& a, const Limits& defaults) {
   if (a.particles > 0) l.particles = a.particles;
   if (a.alpha >= 0.0) l.alpha = a.alpha;
   return l;
+}
+
+double AlphaOf(const Limits& l, const std::string& strategy) {
+  return l.alpha >= 0.0 ? l.alpha : exploration::DefaultAlpha(strategy);
 }
 
 std::vector<std::string> SplitList(const std::string& text) {
@@ -136,7 +142,7 @@ Trial RunTrial(const World& world_in, const std::string& strategy, uint64_t seed
   o.rbpf.num_particles = limits.particles;
   o.rbpf.threads = 1;  // the suite parallelizes over trials
   o.strategy.threads = 1;
-  o.strategy.alpha = limits.alpha;
+  o.strategy.alpha = AlphaOf(limits, strategy);
   ConfigureExplorerForWorld(world, &o);
   sim::Simulator simulator(world, sim::SimulatorOptions(), seed);
   exploration::Explorer explorer(o, world.target, NetworkCameras(world), world.start_pose_map_robot,
@@ -184,7 +190,10 @@ const std::vector<std::string> kTimelineHeader = {"world",
                                                   "camera_entropy",
                                                   "pose_error_m",
                                                   "chosen_kind",
-                                                  "decision_s"};
+                                                  "decision_s",
+                                                  "map_error",
+                                                  "cameras_mapped",
+                                                  "camera_median_error_m"};
 // The metrics of the summary and the figures: column, label for the report.
 const std::vector<std::pair<std::string, std::string>> kMetrics = {
     {"explored_fraction", "explored fraction"},
@@ -235,7 +244,8 @@ void AppendTimeline(const std::string& world, const TrialSpec& spec, const Trial
         {world, spec.strategy, I(static_cast<long long>(spec.seed)), I(d.index), D(d.time_s),
          D(d.distance_m), D(d.truth.explored_area_m2), D(d.truth.explored_fraction),
          D(d.map_entropy), D(d.trajectory_entropy), D(d.camera_entropy), D(d.truth.pose_error_m),
-         c ? exploration::ActionKindName(c->kind) : "done", D(d.decision.seconds)});
+         c ? exploration::ActionKindName(c->kind) : "done", D(d.decision.seconds),
+         D(d.truth.map_error), I(d.truth.cameras_mapped), D(d.truth.camera_median_error_m)});
   }
 }
 
@@ -248,9 +258,15 @@ std::vector<uint64_t> SeedList(const std::vector<uint64_t>& seeds) {
   return out;
 }
 
+// "alpha": the --alpha given for all strategies, else null; "alphas": the
+// alpha each strategy ran with; "baseline": the strategy the others are
+// paired against (PairedAtComparableDistance).
 nlohmann::json StrategiesParameters(const std::vector<std::string>& worlds,
                                     const std::vector<std::string>& strategies,
-                                    const std::vector<uint64_t>& seeds, const Limits& l) {
+                                    const std::vector<uint64_t>& seeds, const Limits& l,
+                                    const std::string& baseline) {
+  nlohmann::json alphas = nlohmann::json::object();
+  for (const std::string& s : strategies) alphas[s] = AlphaOf(l, s);
   return {{"suite", "strategies"},
           {"worlds", worlds},
           {"strategies", strategies},
@@ -258,7 +274,20 @@ nlohmann::json StrategiesParameters(const std::vector<std::string>& worlds,
           {"max_distance_m", l.max_distance_m},
           {"max_decisions", l.max_decisions},
           {"particles", l.particles},
-          {"alpha", l.alpha}};
+          {"alpha", l.alpha >= 0.0 ? nlohmann::json(l.alpha) : nlohmann::json()},
+          {"alphas", alphas},
+          {"baseline", baseline}};
+}
+
+// The alphas that matter (infogain's cost weight, astar's Meger alpha), as
+// text: "infogain 0.25, astar 0.5"; "" when neither strategy ran.
+std::string AlphaText(const nlohmann::json& p) {
+  std::string text;
+  for (const std::string& s : p["strategies"].get<std::vector<std::string>>()) {
+    if (s != "infogain" && s != "astar") continue;
+    text += (text.empty() ? "" : ", ") + s + " " + D(p["alphas"][s].get<double>());
+  }
+  return text;
 }
 
 // Rows in the suite's order: world, strategy (as listed), seed, decision.
@@ -330,18 +359,174 @@ std::string CanonicalStrategiesCommand(const ExploreSuiteArgs& a, const nlohmann
                     " --strategies " + strategies + " --seeds" + seeds + " --max-distance " +
                     D(p["max_distance_m"].get<double>()) + " --max-decisions " +
                     I(p["max_decisions"].get<int>()) + " --particles " +
-                    I(p["particles"].get<int>()) + " --alpha " + D(p["alpha"].get<double>());
+                    I(p["particles"].get<int>()) + " --baseline " +
+                    p["baseline"].get<std::string>();
+  if (!p["alpha"].is_null()) cmd += " --alpha " + D(p["alpha"].get<double>());
   if (a.shard != "1/1") cmd += " --shard " + a.shard;
   cmd += " --threads " + I(a.threads);
   return cmd;
 }
 
-void RenderStrategies(const nlohmann::json& p, const Table& trials, const std::string& dir,
-                      const std::string& command, const nlohmann::json& timing,
-                      const std::string& plot_script, bool no_figures) {
+// ------------------------------------------- paired at comparable distance
+
+// One run's state when it had travelled d metres: its final state when it
+// ended at or before d, else its last decision at or below d.
+struct StateAt {
+  double distance_m = 0.0;
+  double explored_fraction = 0.0;
+  double map_error = 0.0;
+  bool has_cameras = false;
+  double camera_median_error_m = 0.0;
+  bool final = false;
+};
+
+StateAt StateAtDistance(const Table& trials, size_t trial, const Table& timeline,
+                        const std::vector<size_t>& decisions, double d) {
+  StateAt s;
+  if (trials.Num(trial, "distance_m") <= d + 1e-6) {
+    s.final = true;
+    s.distance_m = trials.Num(trial, "distance_m");
+    s.explored_fraction = trials.Num(trial, "explored_fraction");
+    s.map_error = trials.Num(trial, "map_error");
+    s.has_cameras = trials.Num(trial, "cameras_mapped") > 0;
+    s.camera_median_error_m = trials.Num(trial, "camera_median_error_m");
+    return s;
+  }
+  // Decision 0 is at 0 m, so some decision lies at or below d.
+  size_t best = decisions.front();
+  for (size_t i : decisions) {
+    if (timeline.Num(i, "distance_m") <= d + 1e-6) best = i;
+  }
+  s.distance_m = timeline.Num(best, "distance_m");
+  s.explored_fraction = timeline.Num(best, "explored_fraction");
+  s.map_error = timeline.Num(best, "map_error");
+  s.has_cameras = timeline.Num(best, "cameras_mapped") > 0;
+  s.camera_median_error_m = timeline.Num(best, "camera_median_error_m");
+  return s;
+}
+
+const std::vector<std::string> kPairedHeader = {"world",
+                                                "strategy",
+                                                "baseline",
+                                                "seed",
+                                                "compared_at_m",
+                                                "baseline_distance_m",
+                                                "distance_m",
+                                                "baseline_explored_fraction",
+                                                "explored_fraction",
+                                                "baseline_map_error",
+                                                "map_error",
+                                                "baseline_camera_median_error_m",
+                                                "camera_median_error_m"};
+
+// Every strategy against the baseline on the same world and seed, at
+// comparable travelled distance: at d = the shorter run's total distance,
+// the shorter run's final state against the other's last decision at or
+// below d. A strategy that drives farther is so neither charged with the
+// error its extra metres add nor credited with the area they explore; what
+// remains is the accuracy each strategy buys per metre. Camera errors are
+// empty where either run had mapped no camera by then.
+Table PairedAtComparableDistance(const nlohmann::json& p, const Table& trials,
+                                 const Table& timeline) {
+  Table out;
+  out.header = kPairedHeader;
+  const std::string baseline = p["baseline"].get<std::string>();
+  const auto find_trial = [&](const std::string& w, const std::string& st,
+                              const std::string& seed) {
+    for (size_t i = 0; i < trials.rows.size(); ++i) {
+      if (trials.Str(i, "world") == w && trials.Str(i, "strategy") == st &&
+          trials.Str(i, "seed") == seed)
+        return static_cast<long>(i);
+    }
+    return -1L;
+  };
+  std::map<std::string, std::vector<size_t>> decisions;  // world/strategy/seed -> rows
+  for (size_t i = 0; i < timeline.rows.size(); ++i) {
+    decisions[timeline.Str(i, "world") + "/" + timeline.Str(i, "strategy") + "/" +
+              timeline.Str(i, "seed")]
+        .push_back(i);
+  }
+  for (const std::string& w : p["worlds"].get<std::vector<std::string>>()) {
+    for (const std::string& st : p["strategies"].get<std::vector<std::string>>()) {
+      if (st == baseline) continue;
+      for (uint64_t seed_value : p["seeds"].get<std::vector<uint64_t>>()) {
+        const std::string seed = I(static_cast<long long>(seed_value));
+        const long b = find_trial(w, baseline, seed), o = find_trial(w, st, seed);
+        const auto& bd = decisions[w + "/" + baseline + "/" + seed];
+        const auto& od = decisions[w + "/" + st + "/" + seed];
+        if (b < 0 || o < 0 || bd.empty() || od.empty()) continue;
+        const double d = std::min(trials.Num(static_cast<size_t>(b), "distance_m"),
+                                  trials.Num(static_cast<size_t>(o), "distance_m"));
+        const StateAt x = StateAtDistance(trials, static_cast<size_t>(b), timeline, bd, d);
+        const StateAt y = StateAtDistance(trials, static_cast<size_t>(o), timeline, od, d);
+        const bool cameras = x.has_cameras && y.has_cameras;
+        out.rows.push_back({w, st, baseline, seed, D(d), D(x.distance_m), D(y.distance_m),
+                            D(x.explored_fraction), D(y.explored_fraction), D(x.map_error),
+                            D(y.map_error), cameras ? D(x.camera_median_error_m) : "",
+                            cameras ? D(y.camera_median_error_m) : ""});
+      }
+    }
+  }
+  return out;
+}
+
+// The paired rows summarized per world and strategy: both means, the mean
+// difference ± its standard error, and on how many seeds the strategy is
+// lower (for the explored fraction: higher).
+std::string PairedMarkdown(const Table& paired) {
+  std::vector<std::vector<std::string>> rows;
+  std::vector<std::pair<std::string, std::string>> groups;
+  for (size_t i = 0; i < paired.rows.size(); ++i) {
+    const std::pair<std::string, std::string> g = {paired.Str(i, "world"),
+                                                   paired.Str(i, "strategy")};
+    if (std::find(groups.begin(), groups.end(), g) == groups.end()) groups.push_back(g);
+  }
+  const std::vector<std::tuple<std::string, std::string, double, const char*, bool>> metrics = {
+      {"map_error", "map error (%)", 100.0, "%.2f", false},
+      {"camera_median_error_m", "camera median (cm)", 100.0, "%.1f", false},
+      {"explored_fraction", "explored (%)", 100.0, "%.1f", true}};
+  for (const auto& [w, st] : groups) {
+    std::vector<std::string> r = {w, st};
+    int seeds = 0;
+    for (const auto& [m, label, scale, format, higher_better] : metrics) {
+      std::vector<double> base, other, diff;
+      int better = 0;
+      for (size_t i = 0; i < paired.rows.size(); ++i) {
+        if (paired.Str(i, "world") != w || paired.Str(i, "strategy") != st) continue;
+        if (paired.Str(i, m).empty()) continue;
+        const double x = scale * paired.Num(i, "baseline_" + m), y = scale * paired.Num(i, m);
+        base.push_back(x);
+        other.push_back(y);
+        diff.push_back(y - x);
+        better += (higher_better ? y > x : y < x) ? 1 : 0;
+      }
+      if (m == "map_error") seeds = static_cast<int>(diff.size());
+      if (diff.empty()) {
+        r.push_back("–");
+        continue;
+      }
+      r.push_back(Fmt(report::Summarize(base).mean, format) + " / " +
+                  Fmt(report::Summarize(other).mean, format) + " (" +
+                  report::PlusMinus(report::Summarize(diff), format) + "); " +
+                  (higher_better ? "higher" : "lower") + " on " + I(better) + " of " +
+                  I(static_cast<long long>(diff.size())));
+    }
+    r.insert(r.begin() + 2, I(seeds));
+    rows.push_back(r);
+  }
+  return report::MarkdownTable(
+      {"world", "strategy", "seeds", "map error (%)", "camera median (cm)", "explored (%)"}, rows);
+}
+
+void RenderStrategies(const nlohmann::json& p, const Table& trials, const Table& timeline,
+                      const std::string& dir, const std::string& command,
+                      const nlohmann::json& timing, const std::string& plot_script,
+                      bool no_figures) {
   const fs::path out(dir);
   const Table summary = StrategiesSummary(p, trials);
   report::WriteCsv(summary, (out / "summary.csv").string());
+  const Table paired = PairedAtComparableDistance(p, trials, timeline);
+  report::WriteCsv(paired, (out / "paired.csv").string());
   const std::string figures = report::DrawFigures(
       report::FindShipped(plot_script, "SIGHTLINE_SOURCE_DIR", ".", kStrategiesScript),
       kStrategiesScript, dir, no_figures);
@@ -353,10 +538,14 @@ void RenderStrategies(const nlohmann::json& p, const Table& trials, const std::s
         "(`exploration/explorer`) exactly as `sightline explore --world W --strategy S --seed "
         "SEED --particles "
      << p["particles"].get<int>() << " --max-distance " << D(p["max_distance_m"].get<double>())
-     << " --max-decisions " << p["max_decisions"].get<int>() << " --alpha "
-     << D(p["alpha"].get<double>())
+     << " --max-decisions " << p["max_decisions"].get<int>()
+     << (p["alpha"].is_null() ? std::string() : " --alpha " + D(p["alpha"].get<double>()))
      << "` runs it (trial threads = 1, so results do not depend on the thread count or "
-        "sharding; the decision times do).\n\n"
+        "sharding; the decision times do)"
+     << (AlphaText(p).empty() ? std::string()
+                              : "; alpha: " + AlphaText(p) +
+                                    (p["alpha"].is_null() ? " (each strategy's default)" : ""))
+     << ".\n\n"
      << "- command: `" << command << "`\n"
      << "- version: " << SIGHTLINE_VERSION << "\n- seeds:";
   for (uint64_t s : p["seeds"].get<std::vector<uint64_t>>()) md << " " << s;
@@ -381,7 +570,20 @@ void RenderStrategies(const nlohmann::json& p, const Table& trials, const std::s
     }
     rows.push_back(r);
   }
-  md << report::MarkdownTable(header, rows) << "\n## Figures\n\n";
+  md << report::MarkdownTable(header, rows) << "\n";
+  if (!paired.rows.empty()) {
+    md << "## Against " << p["baseline"].get<std::string>()
+       << " at comparable distance (paired by seed)\n\n"
+       << "Each strategy against " << p["baseline"].get<std::string>()
+       << " on the same world and seed, at the distance the shorter of the two runs travelled "
+          "in all: that run's final state against the other's last decision at or below that "
+          "distance, so driving farther is neither charged nor credited. Each cell: the "
+          "baseline's mean / the strategy's mean (the mean paired difference ± its standard "
+          "error); on how many seeds the strategy is lower (explored: higher). Camera errors "
+          "over the seeds where both runs had mapped a camera. Per seed: `paired.csv`.\n\n"
+       << PairedMarkdown(paired) << "\n";
+  }
+  md << "## Figures\n\n";
   if (figures.empty()) {
     md << "![explored area against distance](fig_explored_vs_distance.png)\n\n";
     for (const auto& [m, label] : kMetrics) md << "![" << label << "](fig_" << m << ".png)\n\n";
@@ -389,7 +591,8 @@ void RenderStrategies(const nlohmann::json& p, const Table& trials, const std::s
     md << "Figures " << figures << ".\n\n";
   }
   md << "Files: `trials.csv` (one row per trial), `timeline.csv` (one row per decision: "
-        "explored area against distance), `summary.csv`, `suite.json`; figures by `"
+        "explored area, map and camera errors against distance), `summary.csv`, `paired.csv`, "
+        "`suite.json`; figures by `"
      << kStrategiesScript << "` (PNG + SVG).\n";
   io::TextWriter w((out / "report.md").string());
   w.Write(md.str());
@@ -416,7 +619,16 @@ int RunStrategies(const ExploreSuiteArgs& a) {
     }
   }
   const std::vector<uint64_t> seeds = SeedList(a.seeds);
-  const nlohmann::json p = StrategiesParameters(world_names, strategies, seeds, limits);
+  std::string baseline = a.baseline;
+  if (baseline.empty()) {
+    baseline =
+        std::find(strategies.begin(), strategies.end(), "nearest-frontier") != strategies.end()
+            ? "nearest-frontier"
+            : strategies.front();
+  } else if (std::find(strategies.begin(), strategies.end(), baseline) == strategies.end()) {
+    throw UsageError("--baseline: '" + baseline + "' is not one of the suite's strategies");
+  }
+  const nlohmann::json p = StrategiesParameters(world_names, strategies, seeds, limits, baseline);
   std::vector<World> worlds;
   for (const std::string& w : world_paths) worlds.push_back(io::ReadWorldFile(w));
 
@@ -474,7 +686,7 @@ int RunStrategies(const ExploreSuiteArgs& a) {
   nlohmann::json summary = {
       {"suite", "strategies"}, {"out", a.out}, {"shard", a.shard}, {"trials", specs.size()}};
   if (shards == 1) {
-    RenderStrategies(p, rows, a.out, command, timing, a.plot_script, a.no_figures);
+    RenderStrategies(p, rows, timeline, a.out, command, timing, a.plot_script, a.no_figures);
     summary["report"] = (out / "report.md").string();
   } else {
     summary["merge"] = "sightline report merge --out DIR PARTS... (all " + I(shards) + " shards)";
@@ -522,6 +734,7 @@ std::vector<int> PickDecisions(const exploration::LoopResult& r) {
 }
 
 int RunStachniss2005(const ExploreSuiteArgs& a) {
+  if (!a.baseline.empty()) throw UsageError("--baseline: strategies only");
   Limits limits = LimitsOf(a, kStachnissDefaults);
   if (!std::isfinite(a.laser_range_m))
     throw UsageError("--laser-range: must be a number of metres (0: the world's)");
@@ -770,6 +983,9 @@ void AddExploreSuiteOptions(CLI::App* report, ExploreSuiteArgs* args) {
                    "strategies: comma list of shipped world names or world.yaml paths")
       ->capture_default_str();
   report->add_option("--strategies", args->strategies, "strategies: comma list (default: all)");
+  report->add_option("--baseline", args->baseline,
+                     "strategies: the strategy the others are paired against at comparable "
+                     "distance (default: nearest-frontier if run, else the first)");
   report->add_option("--max-distance", args->max_distance_m,
                      "strategies, stachniss2005: metres per trial (default " +
                          D(kStrategiesDefaults.max_distance_m) + ", " +
@@ -782,10 +998,14 @@ void AddExploreSuiteOptions(CLI::App* report, ExploreSuiteArgs* args) {
                      "strategies, stachniss2005: RBPF particles (default " +
                          I(kStrategiesDefaults.particles) + ", " + I(kStachnissDefaults.particles) +
                          ")");
-  report->add_option("--alpha", args->alpha,
-                     "strategies, stachniss2005: infogain's cost weight and astar's alpha "
-                     "(default " +
-                         D(kStrategiesDefaults.alpha) + ", " + D(kStachnissDefaults.alpha) + ")");
+  report
+      ->add_option("--alpha", args->alpha,
+                   "strategies, stachniss2005: infogain's cost weight and astar's alpha "
+                   "(default: each strategy's own, infogain " +
+                       D(exploration::DefaultAlpha("infogain")) + ", astar " +
+                       D(exploration::DefaultAlpha("astar")) + "; stachniss2005 " +
+                       D(kStachnissDefaults.alpha) + ")")
+      ->check(FiniteNumber(0.0, false));
   report->add_option("--world", args->world, "stachniss2005: world (default: loop)");
   report->add_option("--seed", args->seed, "stachniss2005: seed")->capture_default_str();
   report
@@ -865,7 +1085,8 @@ bool MergeExploreSuite(const std::vector<std::string>& parts, const std::string&
                      {"timing", {{"parts", parts.size()}}},
                      {"parameters", p}},
                     (fs::path(out) / "suite.json").string());
-  RenderStrategies(p, trials, out, command, {{"parts", parts.size()}}, plot_script, no_figures);
+  RenderStrategies(p, trials, timeline, out, command, {{"parts", parts.size()}}, plot_script,
+                   no_figures);
   std::cout << nlohmann::json({{"suite", "strategies"},
                                {"out", out},
                                {"parts", parts.size()},

@@ -5,8 +5,9 @@
 //   --suite strategies --worlds W1,W2 --seeds N [--strategies a,b] ...
 //       every strategy x world x seed; trials.csv (one row per trial),
 //       timeline.csv (one row per decision), summary.csv (mean ± SE per
-//       world and strategy), fig_*.png|svg, report.md. --shard K/N runs
-//       every N-th trial; `report merge` combines the parts.
+//       world and strategy), paired.csv (each strategy against --baseline
+//       on the same seed at comparable distance), fig_*.png|svg, report.md.
+//       --shard K/N runs every N-th trial; `report merge` combines the parts.
 //   --suite stachniss2005 [--world W] [--seed S]
 //       one infogain run: entropy.csv (Fig. 5), utilities.csv (Fig. 4, three
 //       decisions), actions.csv (Fig. 7: action kinds chosen by infogain and
@@ -33,6 +34,7 @@ struct ExploreSuiteArgs {
   // strategies
   std::string worlds = "corridor,loop";  // names of data/worlds/NAME or world.yaml paths
   std::string strategies;                // comma list; empty: all
+  std::string baseline;                  // paired against; empty: nearest-frontier or the first
   double max_distance_m = 0.0;           // 0: the suite's default
   int max_decisions = 0;                 // 0: the suite's default
   int particles = 0;                     // 0: the suite's default
