@@ -7,9 +7,10 @@ decision time (summary.json and decisions.csv of each run).
 Usage: tools/bench/explore_table.py DIR [DIR...]
   (each DIR an `explore --out` directory; rows in the order given)
        tools/bench/explore_table.py --matched BASE:OTHER [BASE:OTHER...]
-  (accuracy at comparable distance: BASE's final state against OTHER's last
-  decisions.csv row at or below BASE's final distance; the median pose error
-  and the median hop, distance between decisions, of each over the run)
+  (accuracy at comparable distance: at the shorter run's total distance, its
+  final state against the other's last decisions.csv row at or below it; the
+  median pose error and the median hop, distance between decisions, of each
+  over the run; then the paired means, mean difference +- SE and seeds won)
 """
 import csv
 import json
@@ -66,26 +67,70 @@ def run_stats(d):
     return median(float(x["pose_error_m"]) for x in dec), median(hops)
 
 
+def final_state(d):
+    s = json.load(open(d + "/summary.json"))
+    return {"distance_m": s["distance_m"], "explored_fraction": s["explored_fraction"],
+            "map_error": s["map_error"], "cameras_mapped": s["cameras_mapped"],
+            "camera_median_error_m": s["camera_median_error_m"]}
+
+
+def state_at(d, limit):
+    """d's final state if it ended at or before 'limit' metres, else its last
+    decision at or below 'limit' (as `report --suite strategies` pairs)."""
+    f = final_state(d)
+    return f if f["distance_m"] <= limit + 1e-6 else at_distance(d, limit)
+
+
+def paired_summary(rows):
+    """Mean of each side, mean paired difference +- its standard error, and
+    on how many seeds OTHER is lower (explored: higher)."""
+    print()
+    print("| over the seeds | base | other | difference (mean +- SE) | other better on |")
+    print("|---|---:|---:|---:|---:|")
+    for key, label, scale, fmt, higher in (
+            ("map_error", "map error (%)", 100, "%.2f", False),
+            ("camera_median_error_m", "camera median (cm)", 100, "%.1f", False),
+            ("explored_fraction", "explored (%)", 100, "%.1f", True)):
+        pairs = [(scale * float(b[key]), scale * float(o[key])) for b, o in rows
+                 if not key.startswith("camera") or
+                 (int(b["cameras_mapped"]) > 0 and int(o["cameras_mapped"]) > 0)]
+        if not pairs:
+            continue
+        n = len(pairs)
+        diff = [y - x for x, y in pairs]
+        mean = sum(diff) / n
+        se = (sum((v - mean) ** 2 for v in diff) / (n - 1) / n) ** 0.5 if n > 1 else 0.0
+        better = sum(1 for x, y in pairs if (y > x if higher else y < x))
+        print(f"| {label} | {fmt % (sum(x for x, _ in pairs) / n)} | "
+              f"{fmt % (sum(y for _, y in pairs) / n)} | {fmt % mean} +- {fmt % se} | "
+              f"{better} of {n} |")
+
+
 def matched(pairs):
     print("| seed | base: distance | explored / map error / camera median | other: distance | "
           "explored / map error / camera median | median pose error base / other | "
           "median hop base / other |")
     print("|---:|---:|---|---:|---|---|---|")
+    rows = []
     for pair in pairs:
         base, sep, other = pair.rpartition(":")
         if not sep or not base or not other:
             sys.exit(f"--matched: '{pair}' is not BASE:OTHER")
-        s = json.load(open(base + "/summary.json"))
-        o = at_distance(other, s["distance_m"])
+        seed = json.load(open(base + "/summary.json"))["seed"]
+        limit = min(final_state(base)["distance_m"], final_state(other)["distance_m"])
+        b, o = state_at(base, limit), state_at(other, limit)
+        rows.append((b, o))
         pb, hb = run_stats(base)
         po, ho = run_stats(other)
-        print(f"| {s['seed']} | {s['distance_m']:.0f} m | {100 * s['explored_fraction']:.1f} % / "
-              f"{100 * s['map_error']:.2f} % / "
-              f"{camera(s['cameras_mapped'], s['camera_median_error_m'])} | "
+        print(f"| {seed} | {float(b['distance_m']):.0f} m | "
+              f"{100 * float(b['explored_fraction']):.1f} % / "
+              f"{100 * float(b['map_error']):.2f} % / "
+              f"{camera(b['cameras_mapped'], b['camera_median_error_m'])} | "
               f"{float(o['distance_m']):.0f} m | {100 * float(o['explored_fraction']):.1f} % / "
               f"{100 * float(o['map_error']):.2f} % / "
               f"{camera(o['cameras_mapped'], o['camera_median_error_m'])} | "
               f"{pb:.3f} / {po:.3f} m | {hb:.1f} / {ho:.1f} m |")
+    paired_summary(rows)
 
 
 def main(dirs):
