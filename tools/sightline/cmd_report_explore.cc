@@ -377,14 +377,12 @@ struct StateAt {
   double map_error = 0.0;
   bool has_cameras = false;
   double camera_median_error_m = 0.0;
-  bool final = false;
 };
 
 StateAt StateAtDistance(const Table& trials, size_t trial, const Table& timeline,
                         const std::vector<size_t>& decisions, double d) {
   StateAt s;
   if (trials.Num(trial, "distance_m") <= d + 1e-6) {
-    s.final = true;
     s.distance_m = trials.Num(trial, "distance_m");
     s.explored_fraction = trials.Num(trial, "explored_fraction");
     s.map_error = trials.Num(trial, "map_error");
