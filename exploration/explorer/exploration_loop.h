@@ -36,6 +36,12 @@ struct GroundTruthScore {
   int cameras_mapped = 0;
   double camera_median_error_m = 0.0;
   double camera_median_error_rad = 0.0;
+  // The camera EKF's honesty: the joint NEES of the mapped cameras per
+  // degree of freedom (1 when consistent; Bar-Shalom, Li & Kirubarajan 2001,
+  // Sec. 5.4.2) and how many cameras' true poses lie inside their own 95 %
+  // covariance ellipsoid (NEES below the chi^2(6) 95 % quantile).
+  double camera_nees_per_dof = 0.0;
+  int cameras_inside_95 = 0;
 };
 
 // The reachable free area of the world (flood fill from the start pose over

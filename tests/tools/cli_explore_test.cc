@@ -48,6 +48,15 @@ TEST(CliExplore, WritesEverythingForAShortNearestFrontierRun) {
   const double observed = s["observed_fraction"].get<double>();
   EXPECT_GE(observed, explored);
   EXPECT_LT(observed, explored + 0.1);
+  // The camera EKF's consistency against the true camera poses: a joint NEES
+  // per dof that is positive once a camera is mapped, and a count of cameras
+  // inside their own 95 % ellipsoid that cannot exceed those mapped.
+  const int mapped = s["cameras_mapped"].get<int>();
+  const double nees = s["camera_nees_per_dof"].get<double>();
+  EXPECT_TRUE(std::isfinite(nees));
+  EXPECT_EQ(nees > 0.0, mapped > 0) << nees;
+  EXPECT_GE(s["cameras_inside_95"].get<int>(), 0);
+  EXPECT_LE(s["cameras_inside_95"].get<int>(), mapped);
   // One CSV row per decision, the header included; candidates name a choice.
   const std::vector<std::string> decisions = ReadLines(out + "/decisions.csv");
   ASSERT_EQ(decisions.size(), 5u);

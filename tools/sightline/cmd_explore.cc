@@ -201,6 +201,8 @@ int RunExplore(ExploreArgs args) {
       {"cameras_total", world.cameras.size()},
       {"camera_median_error_m", s.camera_median_error_m},
       {"camera_median_error_deg", s.camera_median_error_rad * 180.0 / M_PI},
+      {"camera_nees_per_dof", s.camera_nees_per_dof},
+      {"cameras_inside_95", s.cameras_inside_95},
       {"map_entropy", explorer.rbpf().MapEntropy()},
       {"trajectory_entropy", explorer.rbpf().TrajectoryEntropy()},
       {"unknown_information_nats_per_m2", explorer.rbpf().LearnedInformationPerArea()},
