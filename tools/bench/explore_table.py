@@ -10,7 +10,9 @@ Usage: tools/bench/explore_table.py DIR [DIR...]
   (accuracy at comparable distance: at the shorter run's total distance, its
   final state against the other's last decisions.csv row at or below it; the
   median pose error and the median hop, distance between decisions, of each
-  over the run; then the paired means, mean difference +- SE and seeds won)
+  over the run; then the paired means, mean difference +- SE and seeds won,
+  at comparable distance and at each run's end, i.e. at comparable coverage
+  when both finished)
 """
 import csv
 import json
@@ -81,11 +83,11 @@ def state_at(d, limit):
     return f if f["distance_m"] <= limit + 1e-6 else at_distance(d, limit)
 
 
-def paired_summary(rows):
+def paired_summary(rows, title):
     """Mean of each side, mean paired difference +- its standard error, and
     on how many seeds OTHER is lower (explored: higher)."""
     print()
-    print("| over the seeds | base | other | difference (mean +- SE) | other better on |")
+    print(f"| {title} | base | other | difference (mean +- SE) | other better on |")
     print("|---|---:|---:|---:|---:|")
     for key, label, scale, fmt, higher in (
             ("map_error", "map error (%)", 100, "%.2f", False),
@@ -111,7 +113,7 @@ def matched(pairs):
           "explored / map error / camera median | median pose error base / other | "
           "median hop base / other |")
     print("|---:|---:|---|---:|---|---|---|")
-    rows = []
+    rows, finals = [], []
     for pair in pairs:
         base, sep, other = pair.rpartition(":")
         if not sep or not base or not other:
@@ -120,6 +122,7 @@ def matched(pairs):
         limit = min(final_state(base)["distance_m"], final_state(other)["distance_m"])
         b, o = state_at(base, limit), state_at(other, limit)
         rows.append((b, o))
+        finals.append((final_state(base), final_state(other)))
         pb, hb = run_stats(base)
         po, ho = run_stats(other)
         print(f"| {seed} | {float(b['distance_m']):.0f} m | "
@@ -130,7 +133,8 @@ def matched(pairs):
               f"{100 * float(o['map_error']):.2f} % / "
               f"{camera(o['cameras_mapped'], o['camera_median_error_m'])} | "
               f"{pb:.3f} / {po:.3f} m | {hb:.1f} / {ho:.1f} m |")
-    paired_summary(rows)
+    paired_summary(rows, "at comparable distance")
+    paired_summary(finals, "at each run's end")
 
 
 def main(dirs):
