@@ -107,12 +107,35 @@ TEST(CliExplore, SensorOverridesReachTheRunAndItsSummary) {
   EXPECT_EQ(bad.code, kExitUsage) << bad.err;
   EXPECT_NE(bad.err.find("--odometry-noise-scale"), std::string::npos) << bad.err;
   // NaN passes CLI11's own ranges; these options refuse it.
-  for (const char* option : {"--alpha", "--odometry-noise-scale", "--proposal-information-scale"}) {
+  for (const char* option :
+       {"--alpha", "--odometry-noise-scale", "--proposal-information-scale", "--rbpf-fix-floor"}) {
     const testing::CliResult nan =
         testing::RunCli({"explore", "--world", testing::DataPath("worlds/corridor/world.yaml"),
                          option, "nan", "--out", out + "_nan"});
     EXPECT_EQ(nan.code, kExitUsage) << option << ": " << nan.err;
   }
+}
+
+// --rbpf-fix-floor weakens the RBPF's pose fixes of the camera EKF: with
+// nearest-frontier (which the EKF does not steer) the run is the same, and
+// the cameras' covariances grow, so their NEES against the truth falls.
+TEST(CliExplore, RbpfFixFloorLowersTheCameraNeesOfTheSameRun) {
+  const auto run = [](const std::string& floor) {
+    const std::string out = testing::ScratchDir() + "/explore_floor_" + floor;
+    const testing::CliResult r =
+        testing::RunCli({"explore", "--world", testing::DataPath("worlds/corridor/world.yaml"),
+                         "--strategy", "nearest-frontier", "--max-decisions", "12", "--particles",
+                         "5", "--seed", "2", "--rbpf-fix-floor", floor, "--out", out});
+    EXPECT_EQ(r.code, kExitOk) << r.err;
+    std::ifstream in(out + "/summary.json");
+    return nlohmann::json::parse(in);
+  };
+  const nlohmann::json tight = run("0.05"), loose = run("0.3");
+  EXPECT_DOUBLE_EQ(loose["rbpf_fix_floor_m"].get<double>(), 0.3);
+  EXPECT_EQ(tight["distance_m"], loose["distance_m"]);
+  EXPECT_EQ(tight["map_error"], loose["map_error"]);
+  ASSERT_GT(tight["cameras_mapped"].get<int>(), 0);
+  EXPECT_LT(loose["camera_nees_per_dof"].get<double>(), tight["camera_nees_per_dof"].get<double>());
 }
 
 // Without --alpha each strategy runs with its own default (infogain 0.25

@@ -184,6 +184,7 @@ int RunExplore(ExploreArgs args) {
       {"laser_range_m", world.laser.max_range_m},
       {"odometry_noise_scale", args.odometry_noise_scale},
       {"ekf_motion", args.ekf_motion},
+      {"rbpf_fix_floor_m", o.rbpf_fix_floor_m},
       {"finished", result.finished},
       {"stop_reason", result.stop_reason},
       {"decisions", result.records.size()},
@@ -285,6 +286,12 @@ void AddExploreCommand(CLI::App* app, CommandRunner* selected) {
                  "particle spread after every RBPF update), corrected (the RBPF-corrected pose "
                  "as the motion input, noise --ekf-motion-alphas) or odometry")
       ->check(CLI::IsMember({"fix", "corrected", "odometry"}))
+      ->capture_default_str();
+  ex->add_option("--rbpf-fix-floor", o.rbpf_fix_floor_m,
+                 "--ekf-motion fix: metres added in quadrature to the particles' spread in "
+                 "the RBPF's pose fixes of the camera EKF (the fixes' errors are correlated "
+                 "in time; the EKF takes them as independent)")
+      ->check(FiniteNumber(0.0, true))
       ->capture_default_str();
   ex->add_option("--ekf-motion-alphas", o.corrected_motion_alphas,
                  "noise of the camera EKF's motion input, the RBPF-corrected pose: the 4 alphas "
