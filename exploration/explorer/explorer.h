@@ -115,7 +115,17 @@ struct ExplorerOptions {
   //    building, and every camera mapped from a drifted pose inherits it.
   enum class EkfMotion { kOdometry, kRbpfCorrected, kRbpfFix };
   EkfMotion ekf_motion = EkfMotion::kRbpfFix;
-  double rbpf_fix_floor_m = 0.05;
+  // The fixes' errors are correlated in time (the RBPF drifts as a whole and
+  // keeps a slip for tens of metres), and the EKF takes them as independent,
+  // so each fix must claim less than the RBPF's per-fix error: inflating
+  // the covariance of measurements with unmodelled correlation is the usual
+  // conservative treatment (what covariance intersection does in general,
+  // Julier & Uhlmann, ACC 1997). 0.3 m, several times the
+  // RBPF's median true error, brings the camera NEES in the hospital from
+  // 15 to 1.7 per dof (41 instead of 1 of 50 cameras inside their 95 %
+  // ellipsoid) at the same camera accuracy (nearest-frontier seeds 9-13,
+  // 4.4 against 4.3 cm; tools/bench/results/exploration.md, session 7).
+  double rbpf_fix_floor_m = 0.3;
   double rbpf_fix_floor_rad = 1.0 * M_PI / 180.0;
   std::array<double, 4> corrected_motion_alphas{1e-5, 1e-7, 1e-4, 1e-6};
 };

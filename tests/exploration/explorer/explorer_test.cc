@@ -130,6 +130,7 @@ TEST(Explorer, TheCameraEkfFollowsTheRbpfPoseWithItsSpread) {
   TestSetup s("nearest-frontier", 1);
   s.options.ekf.odometry_noise = s.world.odometry_noise;
   ASSERT_EQ(s.options.ekf_motion, ExplorerOptions::EkfMotion::kRbpfFix);
+  s.options.rbpf_fix_floor_m = 0.05;  // a tight floor, for a tight bound below
   Explorer fixed(s.options, s.world.target, s.cameras, s.world.start_pose_map_robot, 1);
   s.options.ekf_motion = ExplorerOptions::EkfMotion::kOdometry;
   Explorer odometry(s.options, s.world.target, s.cameras, s.world.start_pose_map_robot, 1);

@@ -173,8 +173,13 @@ namespace {
 // very short laser range; the robot loses track of its pose, and infogain
 // chooses at least once to go back towards the well-known start to
 // relocalize. Nearest-frontier never does (it only ever drives to frontiers).
+// Laser only, as in the paper: with the corridor's five cameras and the
+// camera EKF's 0.3 m fix floor, the gains of cameras not yet mapped keep
+// infogain exploring for all 25 decisions (with the former 5 cm floor it
+// returned to a camera); without them it drives back to the start from 29 m.
 TEST(Scenarios, InfoGainReturnsTowardsTheStartInALoopFreeCorridor) {
   World world = io::ReadWorldFile(testing::DataPath("worlds/corridor/world.yaml"));
+  world.cameras.clear();
   world.laser.max_range_m = 3.0;
   for (double& a : world.odometry_noise.alphas) a *= 3.0;
   sim::Simulator sim(world, {}, 4);
