@@ -379,28 +379,26 @@ struct StateAt {
   double camera_median_error_m = 0.0;
 };
 
+// The state in one row of trials.csv or timeline.csv (the same column names).
+StateAt StateInRow(const Table& t, size_t row) {
+  StateAt s;
+  s.distance_m = t.Num(row, "distance_m");
+  s.explored_fraction = t.Num(row, "explored_fraction");
+  s.map_error = t.Num(row, "map_error");
+  s.has_cameras = t.Num(row, "cameras_mapped") > 0;
+  s.camera_median_error_m = t.Num(row, "camera_median_error_m");
+  return s;
+}
+
 StateAt StateAtDistance(const Table& trials, size_t trial, const Table& timeline,
                         const std::vector<size_t>& decisions, double d) {
-  StateAt s;
-  if (trials.Num(trial, "distance_m") <= d + 1e-6) {
-    s.distance_m = trials.Num(trial, "distance_m");
-    s.explored_fraction = trials.Num(trial, "explored_fraction");
-    s.map_error = trials.Num(trial, "map_error");
-    s.has_cameras = trials.Num(trial, "cameras_mapped") > 0;
-    s.camera_median_error_m = trials.Num(trial, "camera_median_error_m");
-    return s;
-  }
+  if (trials.Num(trial, "distance_m") <= d + 1e-6) return StateInRow(trials, trial);
   // Decision 0 is at 0 m, so some decision lies at or below d.
   size_t best = decisions.front();
   for (size_t i : decisions) {
     if (timeline.Num(i, "distance_m") <= d + 1e-6) best = i;
   }
-  s.distance_m = timeline.Num(best, "distance_m");
-  s.explored_fraction = timeline.Num(best, "explored_fraction");
-  s.map_error = timeline.Num(best, "map_error");
-  s.has_cameras = timeline.Num(best, "cameras_mapped") > 0;
-  s.camera_median_error_m = timeline.Num(best, "camera_median_error_m");
-  return s;
+  return StateInRow(timeline, best);
 }
 
 const std::vector<std::string> kPairedHeader = {"world",
