@@ -23,6 +23,21 @@ double LogSumExp(const std::vector<double>& v) {
 }
 
 // Stream id of particle i at update t (Rng::Fork).
+// a - b over (x, y, yaw), the yaw difference wrapped.
+Eigen::Vector3d Difference(const Pose2& a, const Pose2& b) {
+  return Eigen::Vector3d(a.x - b.x, a.y - b.y, NormalizeAngle(a.yaw - b.yaw));
+}
+
+Pose2 Offset(const Pose2& a, const Eigen::Vector3d& d) {
+  return Pose2(a.x + d.x(), a.y + d.y(), NormalizeAngle(a.yaw + d.z()));
+}
+
+// log N(e; 0, information^-1).
+double GaussianLogDensity(const Eigen::Vector3d& e, const Eigen::Matrix3d& information) {
+  return -0.5 * e.dot(information * e) +
+         0.5 * (std::log(information.determinant()) - 3.0 * std::log(2.0 * M_PI));
+}
+
 uint64_t Stream(int update, int particle) {
   return (static_cast<uint64_t>(update) << 20) ^ static_cast<uint64_t>(particle);
 }
@@ -109,21 +124,76 @@ UpdateReport RbpfMapper::AddScan(const LaserScan& scan) {
   const Pose2 odom_from = last_odometry_, odom_to = scan.pose_odom_robot;
   const int n = static_cast<int>(particles_.size());
   std::vector<char> matched(particles_.size(), 0);
+  // The pose fixes since the last update, moved here by the odometry and
+  // fused into one Gaussian N(fix, fix_information^-1).
+  bool have_fix = false;
+  Pose2 fix;
+  Eigen::Matrix3d fix_information = Eigen::Matrix3d::Zero();
+  if (!pending_fixes_.empty()) {
+    // Per source: the average of its fixes (moved here) and of their
+    // covariances; then the sources fused as independent, in information
+    // form about the first one.
+    std::map<std::string, std::vector<const PoseFix*>> by_source;
+    for (const PoseFix& f : pending_fixes_) by_source[f.source].push_back(&f);
+    Pose2 reference;
+    bool have_reference = false;
+    Eigen::Vector3d eta = Eigen::Vector3d::Zero();
+    for (const auto& [source, fixes] : by_source) {
+      Pose2 first;
+      Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+      Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+      for (size_t k = 0; k < fixes.size(); ++k) {
+        const PoseFix& f = *fixes[k];
+        const Pose2 moved_fix = f.z * Between(f.odometry, odom_to);
+        if (k == 0) first = moved_fix;
+        mean += Difference(moved_fix, first) / static_cast<double>(fixes.size());
+        cov += (f.covariance + motion_.PredictionCovariance(f.z, f.odometry, odom_to)) /
+               static_cast<double>(fixes.size());
+      }
+      const Pose2 average = Offset(first, mean);
+      if (!have_reference) {
+        reference = average;
+        have_reference = true;
+      }
+      const Eigen::Matrix3d info = cov.inverse();
+      fix_information += info;
+      eta += info * Difference(average, reference);
+    }
+    fix = Offset(reference, fix_information.ldlt().solve(eta));
+    have_fix = fix_information.allFinite();
+    num_pose_fixes_used_ += static_cast<int>(pending_fixes_.size());
+    pending_fixes_.clear();
+  }
 
   // 1. Proposal and weights, per particle.
   ParallelFor(n, options_.threads, [&](int i) {
     Particle& p = particles_[i];
     Rng rng = rng_.Fork(Stream(num_updates_, i));
-    const Pose2 predicted = OdometryMotionModel::Predict(p.pose, odom_from, odom_to);
+    const Pose2 motion_predicted = OdometryMotionModel::Predict(p.pose, odom_from, odom_to);
     const bool laplace = options_.proposal == RbpfOptions::Proposal::kLaplace;
     const Eigen::Matrix3d motion_information =
         motion_.PredictionCovariance(p.pose, odom_from, odom_to).inverse();
+    // The prior of the proposal: the motion model, times the fix if any
+    // (the product of two Gaussians; its normalizer, the fix's likelihood
+    // given the motion prediction, is part of the weight below through
+    // FixLogLikelihood at the pose drawn or optimized).
+    Pose2 predicted = motion_predicted;
+    Eigen::Matrix3d prior_information = motion_information;
+    if (have_fix) {
+      prior_information = motion_information + fix_information;
+      predicted = Offset(
+          motion_predicted,
+          prior_information.ldlt().solve(fix_information * Difference(fix, motion_predicted)));
+    }
+    const auto fix_log_likelihood = [&](const Pose2& x) {
+      return have_fix ? GaussianLogDensity(Difference(fix, x), fix_information) : 0.0;
+    };
     const MatchResult match =
-        matcher_.Optimize(p.map, prepared, predicted, !laplace, &motion_information);
+        matcher_.Optimize(p.map, prepared, predicted, !laplace, &prior_information);
     double delta_log_weight;
     Pose2 new_pose;
     if (match.success && laplace) {
-      const Eigen::Matrix3d& prior_info = motion_information;
+      const Eigen::Matrix3d& prior_info = prior_information;
       const MapEstimate est = matcher_.MapRefine(p.map, prepared, match.pose, predicted, prior_info,
                                                  options_.proposal_information_scale);
       const Eigen::LLT<Eigen::Matrix3d> info_llt(est.information);
@@ -136,10 +206,11 @@ UpdateReport RbpfMapper::AddScan(const LaserScan& scan) {
         const double log_det_info =
             2.0 * info_llt.matrixL().toDenseMatrix().diagonal().array().log().sum();
         delta_log_weight = ll + motion_.LogLikelihood(p.pose, est.pose, odom_from, odom_to) +
+                           fix_log_likelihood(est.pose) +
                            0.5 * (3.0 * std::log(2.0 * M_PI) - log_det_info);
       } else {
         new_pose = est.pose;
-        delta_log_weight = ll;
+        delta_log_weight = ll + fix_log_likelihood(est.pose);
       }
       matched[i] = 1;
     } else if (match.success) {
@@ -155,7 +226,8 @@ UpdateReport RbpfMapper::AddScan(const LaserScan& scan) {
             const Pose2 x(match.pose.x + ix * dl, match.pose.y + iy * dl, match.pose.yaw + ia * da);
             const double ll = matcher_.LogLikelihood(p.map, prepared, x);
             xs.push_back(x.vector());
-            log_tau.push_back(ll + motion_.LogLikelihood(p.pose, x, odom_from, odom_to));
+            log_tau.push_back(ll + motion_.LogLikelihood(p.pose, x, odom_from, odom_to) +
+                              fix_log_likelihood(x));
           }
       const double log_eta = LogSumExp(log_tau);
       Eigen::Vector3d mu = Eigen::Vector3d::Zero();
@@ -182,6 +254,16 @@ UpdateReport RbpfMapper::AddScan(const LaserScan& scan) {
       new_pose = Pose2::FromVector(sample);
       delta_log_weight = log_eta;
       matched[i] = 1;
+    } else if (have_fix) {
+      // No match: sample the prior (motion times fix), weight by the scan's
+      // likelihood and the fix's given the motion prediction.
+      const Eigen::LLT<Eigen::Matrix3d> llt(prior_information);
+      const Eigen::Vector3d n3(rng.Gaussian(), rng.Gaussian(), rng.Gaussian());
+      new_pose = Offset(predicted, llt.matrixU().solve(n3));
+      const Eigen::Matrix3d marginal =
+          (motion_information.inverse() + fix_information.inverse()).inverse();
+      delta_log_weight = matcher_.LogLikelihood(p.map, prepared, new_pose) +
+                         GaussianLogDensity(Difference(fix, motion_predicted), marginal);
     } else {
       new_pose = motion_.Sample(p.pose, odom_from, odom_to, rng);
       delta_log_weight = matcher_.LogLikelihood(p.map, prepared, new_pose);
@@ -230,6 +312,20 @@ UpdateReport RbpfMapper::AddScan(const LaserScan& scan) {
   }
   report.updated = true;
   return report;
+}
+
+void RbpfMapper::AddPoseFix(const Pose2& z_map_robot, const Eigen::Matrix3d& covariance,
+                            const Pose2& odometry, const std::string& source) {
+  if (!z_map_robot.IsFinite() || !odometry.IsFinite()) {
+    throw InputError("RBPF pose fix: non-finite pose or odometry");
+  }
+  const Eigen::LLT<Eigen::Matrix3d> llt(covariance);
+  if (!covariance.allFinite() || !covariance.isApprox(covariance.transpose(), 1e-9) ||
+      llt.info() != Eigen::Success) {
+    throw InputError("RBPF pose fix: the covariance is not symmetric positive definite");
+  }
+  if (particles_.empty()) return;
+  pending_fixes_.push_back({z_map_robot, covariance, odometry, source});
 }
 
 std::vector<double> RbpfMapper::NormalizedWeights() const {
@@ -597,6 +693,7 @@ double RbpfMapper::UnknownFreePathM() const {
 
 void RbpfMapper::IntegratePredictedObservations(const PlannedPath& path, Rng& rng) {
   if (particles_.empty() || path.poses_map_robot.size() < 2) return;
+  pending_fixes_.clear();  // real measurements, not for the predicted updates
   if (options_.prediction == RbpfOptions::Prediction::kFullUpdate) {
     PredictWithFullUpdates(path, rng);
   } else {

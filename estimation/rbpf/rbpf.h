@@ -172,6 +172,27 @@ class RbpfMapper : public Belief {
   // the robot moved enough. Throws InputError for a scan with non-finite
   // poses or ranges.
   UpdateReport AddScan(const LaserScan& scan);
+  // An absolute measurement of the robot's pose in the map frame from
+  // another sensor (a mapped camera of the network seeing the robot's
+  // target): z = truth + n, n ~ N(0, covariance) over the additive
+  // (dx, dy, dyaw), taken when the odometry read 'odometry'. Kept until the
+  // next update, moved there by the odometry (its covariance grows by the
+  // motion model's), and multiplied into every particle's proposal prior:
+  // the Laplace proposal then samples from
+  //   p(z_scan | m, x) p(x | x', u) p(z_fix | x)
+  // and the weight grows by its normalizer, so particles that agree with the
+  // fix gain weight and the fix corrects the pose where the scan cannot see
+  // (along a corridor). The standard way a particle filter takes an
+  // absolute measurement (Thrun et al. 2005, Sec. 4.3; GPS in RBPF SLAM,
+  // e.g. Montemerlo et al. 2002 for landmarks). Ignored before the first
+  // scan. Fixes from one 'source' between two updates (a camera watching the
+  // robot drive by) share that source's error: they are averaged, with their
+  // average covariance, not fused as independent; fixes from different
+  // sources are. Throws InputError for a non-finite z or odometry, or a
+  // covariance that is not symmetric positive definite.
+  void AddPoseFix(const Pose2& z_map_robot, const Eigen::Matrix3d& covariance,
+                  const Pose2& odometry, const std::string& source = "");
+  int num_pose_fixes_used() const { return num_pose_fixes_used_; }
 
   const RbpfOptions& options() const { return options_; }
   const std::vector<Particle>& particles() const { return particles_; }
@@ -256,6 +277,14 @@ class RbpfMapper : public Belief {
   LaserScan scan_geometry_;  // the last real scan, for predicted scans
   int num_updates_ = 0;
   int num_resamplings_ = 0;
+  struct PoseFix {
+    Pose2 z;
+    Eigen::Matrix3d covariance;
+    Pose2 odometry;
+    std::string source;
+  };
+  std::vector<PoseFix> pending_fixes_;  // AddPoseFix, until the next update
+  int num_pose_fixes_used_ = 0;
   double predicted_unknown_information_ = 0.0;
   // LearnedInformationPerArea: sums over the real updates.
   double learned_information_ = 0.0;

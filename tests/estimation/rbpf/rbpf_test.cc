@@ -230,6 +230,115 @@ TEST(RbpfMapper, TrajectoryEntropyDropsWhenTheLoopIsClosed) {
             0.3 * odometry_error);
 }
 
+TEST(RbpfMapper, PoseFixesHoldTheTrajectoryWhereTheLaserCannot) {
+  // Drives around the ring with 4x the world's odometry noise; one filter
+  // gets, every 4 m, a fix of the true pose with 5 cm / 1 deg noise, as a
+  // mapped camera would give. The fixes must lower the error along the whole
+  // drive (the laser alone leaves the along-corridor drift to the odometry),
+  // not only at the end; a fix is moved to the update by the odometry (it
+  // was taken between two updates). They cannot undo what is already in a
+  // particle's map: the scan matched against a drifted map pulls the other
+  // way, and only the weights can prefer the particles whose maps agree.
+  std::vector<double> ratios;
+  for (uint64_t seed = 1; seed <= 4; ++seed) {
+    const RunLog log = LoopRun(seed, 4.0);
+    // The Laplace proposal (exploration's): the sampled one's K poses within
+    // +-2 cm cannot move a particle towards a fix.
+    RbpfOptions o = SmallFilter(10);
+    o.proposal = RbpfOptions::Proposal::kLaplace;
+    RbpfMapper fixed(o, 1), laser(o, 1);
+    Rng noise(seed + 100);
+    const double sm = 0.05, sr = M_PI / 180.0;
+    const Eigen::Matrix3d r = Eigen::Vector3d(sm * sm, sm * sm, sr * sr).asDiagonal();
+    double sum_fixed = 0.0, sum_laser = 0.0, since_fix = 0.0;
+    int updates = 0;
+    Pose2 last_odometry = log.scans.front().pose_odom_robot;
+    for (const LaserScan& s : log.scans) {
+      since_fix += (s.pose_odom_robot.translation() - last_odometry.translation()).norm();
+      last_odometry = s.pose_odom_robot;
+      if (since_fix > 4.0 && fixed.initialized()) {
+        const Pose2 truth = TruthAt(log, s.time_s);
+        fixed.AddPoseFix(Pose2(truth.x + sm * noise.Gaussian(), truth.y + sm * noise.Gaussian(),
+                               truth.yaw + sr * noise.Gaussian()),
+                         r, s.pose_odom_robot);
+        since_fix = 0.0;
+      }
+      const bool updated = fixed.AddScan(s).updated;
+      laser.AddScan(s);
+      if (!updated) continue;
+      const Eigen::Vector2d truth = TruthAt(log, s.time_s).translation();
+      sum_fixed += (fixed.particles()[fixed.BestParticleIndex()].pose.translation() - truth).norm();
+      sum_laser += (laser.particles()[laser.BestParticleIndex()].pose.translation() - truth).norm();
+      ++updates;
+    }
+    ASSERT_GT(updates, 100);
+    EXPECT_GT(fixed.num_pose_fixes_used(), 20) << "seed " << seed;
+    ratios.push_back(sum_fixed / sum_laser);
+  }
+  std::sort(ratios.begin(), ratios.end());
+  // Measured: mean error 0.30-0.46 m with the fixes against 0.71-1.29 m
+  // without (ratios 0.23-0.65).
+  EXPECT_LT(0.5 * (ratios[1] + ratios[2]), 0.6);
+  EXPECT_LT(ratios[3], 1.0);
+}
+
+TEST(RbpfMapper, FixesOfOneSourceCountOnceAndSourcesAddUp) {
+  // After a few updates the laser goes blind (every beam at max range: the
+  // scan says nothing), and before the next update come fixes 0.4 m to the
+  // robot's left, 1 cm standard deviation each. Ten from one source must
+  // pull the particles as far as one does; one from each of two sources
+  // further (the product of Gaussians: twice the information).
+  const RunLog log = LoopRun(3);
+  const auto left_shift = [&](int sources, int per_source) {
+    RbpfMapper mapper(SmallFilter(20), 7);
+    size_t i = 0;
+    for (; i < log.scans.size() && mapper.num_updates() < 3; ++i) mapper.AddScan(log.scans[i]);
+    const Pose2 before = mapper.PoseMean(nullptr);
+    const Pose2 fix = before * Pose2(0.0, 0.4, 0.0);
+    for (int s = 0; s < sources; ++s) {
+      for (int k = 0; k < per_source; ++k) {
+        mapper.AddPoseFix(fix, 1e-4 * Eigen::Matrix3d::Identity(), mapper.last_update_odometry(),
+                          "camera " + std::to_string(s));
+      }
+    }
+    const int updates = mapper.num_updates();
+    for (; i < log.scans.size() && mapper.num_updates() == updates; ++i) {
+      LaserScan blind = log.scans[i];
+      std::fill(blind.ranges_m.begin(), blind.ranges_m.end(), blind.max_range_m);
+      mapper.AddScan(blind);
+    }
+    EXPECT_EQ(mapper.num_pose_fixes_used(), sources * per_source);
+    return Between(before, mapper.PoseMean(nullptr)).y;
+  };
+  const double none = left_shift(0, 0), one = left_shift(1, 1), ten = left_shift(1, 10),
+               two = left_shift(2, 1);
+  // Measured: none -0.002, one and ten 0.137, two 0.204 m: with k the
+  // fix's information over the motion model's, 0.4 k / (1 + k) = 0.137
+  // gives k = 0.52, and two sources 0.4 * 2k / (1 + 2k) = 0.204.
+  EXPECT_GT(one, none + 0.05);
+  EXPECT_NEAR(ten, one, 0.1 * one);
+  EXPECT_GT(two, one + 0.03);
+  EXPECT_LT(two, 0.4);
+}
+
+TEST(RbpfMapper, RejectsBadPoseFixes) {
+  RbpfMapper mapper(SmallFilter(2), 1);
+  const Eigen::Matrix3d good = 0.01 * Eigen::Matrix3d::Identity();
+  EXPECT_TRUE(testing::ThrowsInputError(
+      [&] { mapper.AddPoseFix(Pose2(NAN, 0.0, 0.0), good, Pose2()); }, {"pose fix", "non-finite"}));
+  Eigen::Matrix3d indefinite = good;
+  indefinite(2, 2) = -1.0;
+  EXPECT_TRUE(testing::ThrowsInputError([&] { mapper.AddPoseFix(Pose2(), indefinite, Pose2()); },
+                                        {"pose fix", "positive definite"}));
+  Eigen::Matrix3d asymmetric = good;
+  asymmetric(0, 1) = 0.005;
+  EXPECT_TRUE(testing::ThrowsInputError([&] { mapper.AddPoseFix(Pose2(), asymmetric, Pose2()); },
+                                        {"pose fix", "symmetric"}));
+  // Before the first scan a fix has nothing to fix: ignored.
+  mapper.AddPoseFix(Pose2(), good, Pose2());
+  EXPECT_EQ(mapper.num_pose_fixes_used(), 0);
+}
+
 TEST(RbpfMapper, RejectsBadInput) {
   RbpfOptions bad;
   bad.num_particles = 0;
