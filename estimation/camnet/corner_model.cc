@@ -1,5 +1,7 @@
 #include "estimation/camnet/corner_model.h"
 
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 
@@ -117,6 +119,79 @@ bool CornersDegenerate(const std::array<Eigen::Vector2d, 4>& corners_px, double 
     }
   }
   return false;
+}
+
+bool RobotPoseFromCamera(const Pose3& pose_map_camera, const Matrix6d& camera_covariance,
+                         const CameraIntrinsics& intrinsics,
+                         const std::vector<Eigen::Vector3d>& points_robot,
+                         const std::vector<Eigen::Vector2d>& pixels_px, double pixel_stddev_px,
+                         const Pose2& guess, ImpliedRobotPose* result, std::string* why) {
+  const auto fail = [&](const std::string& w) {
+    if (why) *why = w;
+    return false;
+  };
+  if (points_robot.size() != pixels_px.size() || points_robot.size() < 2) {
+    return fail("need at least 2 corners, one pixel each");
+  }
+  const int dim = static_cast<int>(2 * pixels_px.size());
+  Eigen::VectorXd z(dim);
+  for (size_t i = 0; i < pixels_px.size(); ++i)
+    z.segment<2>(2 * static_cast<int>(i)) = pixels_px[i];
+  Pose2 x = guess;
+  Eigen::VectorXd h;
+  Eigen::MatrixXd h_robot, h_camera;
+  // Gauss-Newton, each step halved until the cost falls. With the camera
+  // off its estimate the residual stays large and the iteration zigzags
+  // slowly (Gauss-Newton's neglected second-order term): it stops once the
+  // step is far inside the result's own standard deviations.
+  Eigen::Vector3d step = Eigen::Vector3d::Constant(1.0);
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Identity();
+  const auto covariance_at = [&](const Eigen::MatrixXd& hr, const Eigen::MatrixXd& hc) {
+    const Eigen::Matrix3d jtj = hr.transpose() * hr;
+    const Eigen::MatrixXd a = jtj.ldlt().solve(hr.transpose());  // 3 x 2n
+    const Eigen::MatrixXd pixel_cov =
+        pixel_stddev_px * pixel_stddev_px * Eigen::MatrixXd::Identity(dim, dim) +
+        hc * camera_covariance * hc.transpose();
+    const Eigen::Matrix3d c = a * pixel_cov * a.transpose();
+    return Eigen::Matrix3d(0.5 * (c + c.transpose()));
+  };
+  constexpr int kMaxIterations = 100;
+  bool converged = false;
+  for (int it = 0; it < kMaxIterations && !converged; ++it) {
+    if (!PredictCorners(x, pose_map_camera, intrinsics, points_robot, &h, &h_robot, &h_camera)) {
+      return fail("a corner falls behind the camera");
+    }
+    const Eigen::Matrix3d jtj = h_robot.transpose() * h_robot;
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(jtj);
+    if (eig.info() != Eigen::Success ||
+        !(eig.eigenvalues().minCoeff() > 1e-12 * eig.eigenvalues().maxCoeff())) {
+      return fail("the pixels do not determine the robot's pose");
+    }
+    cov = covariance_at(h_robot, h_camera);
+    const double cost = (z - h).squaredNorm();
+    step = jtj.ldlt().solve(h_robot.transpose() * (z - h));
+    Eigen::VectorXd h_try;
+    Eigen::MatrixXd unused_r, unused_c;
+    for (int halving = 0; halving < 12; ++halving, step *= 0.5) {
+      const Pose2 x_try(x.x + step.x(), x.y + step.y(), x.yaw + step.z());
+      if (PredictCorners(x_try, pose_map_camera, intrinsics, points_robot, &h_try, &unused_r,
+                         &unused_c) &&
+          (z - h_try).squaredNorm() <= cost) {
+        break;
+      }
+    }
+    x = Pose2(x.x + step.x(), x.y + step.y(), x.yaw + step.z());
+    converged = step.dot(cov.ldlt().solve(step)) < 1e-4;  // 0.01 sigma
+  }
+  if (!converged) return fail("Gauss-Newton did not converge");
+  if (!PredictCorners(x, pose_map_camera, intrinsics, points_robot, &h, &h_robot, &h_camera)) {
+    return fail("a corner falls behind the camera");
+  }
+  cov = covariance_at(h_robot, h_camera);
+  result->pose_map_robot = x;
+  result->covariance = cov;
+  result->rms_px = std::sqrt((z - h).squaredNorm() / static_cast<double>(pixels_px.size()));
+  return true;
 }
 
 }  // namespace sightline::camnet

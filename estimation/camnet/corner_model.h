@@ -48,6 +48,28 @@ bool PredictCorners(const Pose2& pose_map_robot, const Pose3& pose_map_camera,
                     const std::vector<Eigen::Vector3d>& points_robot, Eigen::VectorXd* h,
                     Eigen::MatrixXd* h_robot, Eigen::MatrixXd* h_camera);
 
+// The robot pose one camera's corner pixels imply on their own, with the
+// camera held at its estimate: Gauss-Newton on the reprojection error over
+// the robot's (x, y, yaw) from 'guess' (the target's height and the floor
+// plane fix the rest). The covariance over the additive (dx, dy, dyaw)
+// propagates both the pixel noise and the camera's own uncertainty (right
+// perturbation), A (sigma^2 I + H_c P_c H_c^T) A^T with
+// A = (H_r^T H_r)^-1 H_r^T: a landmark measurement of the robot, as a
+// calibrated camera of the network gives it (Meger et al. 2008, Sec. III;
+// the robot's correlation with the camera estimate is not modelled). False
+// (with 'why') when a point falls behind the camera, the pixels do not
+// determine the pose, or Gauss-Newton does not converge.
+struct ImpliedRobotPose {
+  Pose2 pose_map_robot;
+  Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
+  double rms_px = 0.0;
+};
+bool RobotPoseFromCamera(const Pose3& pose_map_camera, const Matrix6d& camera_covariance,
+                         const CameraIntrinsics& intrinsics,
+                         const std::vector<Eigen::Vector3d>& points_robot,
+                         const std::vector<Eigen::Vector2d>& pixels_px, double pixel_stddev_px,
+                         const Pose2& guess, ImpliedRobotPose* result, std::string* why);
+
 // pose (+) delta with the perturbation above.
 Pose3 RetractCameraPose(const Pose3& pose_frame_camera, const Vector6d& delta);
 // The delta with truth = estimate (+) delta (estimation error, for NEES).
