@@ -58,9 +58,14 @@ Explorer::Explorer(const ExplorerOptions& options, const TargetModel& target,
       start_(initial_pose_map_robot),
       last_odometry_(initial_pose_map_robot),
       last_ekf_motion_(initial_pose_map_robot) {
+  for (const TargetTag& tag : target.tags) target_corners_[tag.id] = target.TagCornersInRobot(tag);
   if (!(options_.rbpf_fix_floor_m > 0.0) || !(options_.rbpf_fix_floor_rad > 0.0) ||
       !std::isfinite(options_.rbpf_fix_floor_m) || !std::isfinite(options_.rbpf_fix_floor_rad)) {
     throw InputError("explorer options: rbpf_fix_floor_m and rbpf_fix_floor_rad must be > 0");
+  }
+  if (!(options_.camera_fix_inflation > 0.0) || !std::isfinite(options_.camera_fix_inflation) ||
+      !(options_.camera_fix_gate_chi2 > 0.0)) {
+    throw InputError("explorer options: camera_fix_inflation and camera_fix_gate_chi2 must be > 0");
   }
 }
 
@@ -110,9 +115,57 @@ void Explorer::AddDetection(const TargetDetection& d) {
 
 void Explorer::FlushDetections() {
   if (pending_tags_.empty()) return;
+  // The camera as it was before this detection: its fix of the RBPF must not
+  // contain the detection twice.
+  const bool was_mapped = options_.camera_fixes_rbpf && ekf_.IsMapped(pending_camera_);
+  Pose3 camera_pose;
+  camnet::Matrix6d camera_cov;
+  if (was_mapped) {
+    camera_pose = ekf_.camera_pose(pending_camera_);
+    camera_cov = ekf_.camera_covariance(pending_camera_);
+  }
   const camnet::UpdateReport r = ekf_.Update(pending_camera_, pending_tags_);
   ++outcomes_[camnet::OutcomeName(r.outcome)];
+  if (was_mapped && r.outcome == camnet::DetectionOutcome::kUpdated && rbpf_.initialized()) {
+    FixRbpfFromCamera(camera_pose, camera_cov);
+  }
   pending_tags_.clear();
+}
+
+void Explorer::FixRbpfFromCamera(const Pose3& camera_pose, const camnet::Matrix6d& camera_cov) {
+  // Only the tags the EKF would use (known ids); it accepted the group.
+  std::vector<Eigen::Vector3d> points;
+  std::vector<Eigen::Vector2d> pixels;
+  for (const camnet::TagObservation& t : pending_tags_) {
+    const auto corners = target_corners_.find(t.tag_id);
+    if (corners == target_corners_.end()) continue;
+    for (size_t c = 0; c < 4; ++c) {
+      points.push_back(corners->second[c]);
+      pixels.push_back(t.corners_px[c]);
+    }
+  }
+  const camnet::NetworkCamera* camera = nullptr;
+  for (const camnet::NetworkCamera& c : ekf_.network()) {
+    if (c.id == pending_camera_) camera = &c;
+  }
+  if (points.empty() || camera == nullptr) return;
+  Eigen::Matrix3d rbpf_cov;
+  const Pose2 rbpf_pose =
+      rbpf_.PoseMean(&rbpf_cov) * Between(rbpf_.last_update_odometry(), last_odometry_);
+  camnet::ImpliedRobotPose implied;
+  if (!camnet::RobotPoseFromCamera(camera_pose, camera_cov, camera->intrinsics, points, pixels,
+                                   options_.ekf.pixel_noise_stddev_px, rbpf_pose, &implied,
+                                   nullptr)) {
+    return;
+  }
+  // Gate against the particles (their spread plus the fix's covariance).
+  const Pose2& z = implied.pose_map_robot;
+  const Eigen::Vector3d d(z.x - rbpf_pose.x, z.y - rbpf_pose.y,
+                          NormalizeAngle(z.yaw - rbpf_pose.yaw));
+  const Eigen::Matrix3d r = options_.camera_fix_inflation * implied.covariance;
+  if (!(d.dot((r + rbpf_cov).ldlt().solve(d)) <= options_.camera_fix_gate_chi2)) return;
+  rbpf_.AddPoseFix(z, r, last_odometry_, pending_camera_);
+  camera_fixes_.push_back({pending_time_s_, pending_camera_, z, implied.covariance});
 }
 
 Pose2 Explorer::EstimatedPose() const {

@@ -17,6 +17,7 @@
 #define SIGHTLINE_EXPLORATION_EXPLORER_EXPLORER_H_
 
 #include <array>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -128,6 +129,27 @@ struct ExplorerOptions {
   double rbpf_fix_floor_m = 0.3;
   double rbpf_fix_floor_rad = 1.0 * M_PI / 180.0;
   std::array<double, 4> corrected_motion_alphas{1e-5, 1e-7, 1e-4, 1e-6};
+  // Mapped cameras fix the RBPF (RbpfMapper::AddPoseFix): each detection
+  // of an already mapped camera that the EKF accepts gives the robot pose
+  // its pixels imply with the camera held at its estimate before the
+  // detection (camnet::RobotPoseFromCamera, the camera's covariance
+  // propagated), with that covariance times camera_fix_inflation (the
+  // camera estimates are built from earlier RBPF fixes and are correlated
+  // with the particles; the same conservative inflation as rbpf_fix_floor_m).
+  // The camera network is then a set of landmarks the RBPF re-observes: a
+  // camera re-visit can correct drift the laser cannot see (along
+  // corridors), which is what Meger et al. 2008 use the network for.
+  // Off by default: in the hospital (seeds 1-5 and 16 of both strategies,
+  // tools/bench/results/exploration.md, session 8) it made neither strategy
+  // more accurate and infogain less so against nearest-frontier. The
+  // cameras are mapped from the RBPF's own poses and are no more accurate
+  // than the particles (4-5 cm), so they add little but their own error.
+  bool camera_fixes_rbpf = false;
+  double camera_fix_inflation = 4.0;  // covariance factor (2x the standard deviation)
+  // Fixes whose implied robot pose lies farther than this from the
+  // particles' mean (Mahalanobis over their spread plus the fix's
+  // covariance, 3 dof) are dropped.
+  double camera_fix_gate_chi2 = 16.27;  // chi^2(3) 99.9 %
 };
 
 // The filters' sensor models and the costmap's robot radius (plus a 5 cm
@@ -168,10 +190,20 @@ class Explorer {
   int num_decisions() const { return decisions_; }
   // How many EKF updates were rejected (gated or invalid), by outcome name.
   const std::map<std::string, int>& detection_outcomes() const { return outcomes_; }
+  // The camera detections that fixed the RBPF (ExplorerOptions::camera_fixes_rbpf):
+  // the robot pose each implied and its covariance (before the inflation).
+  struct CameraFix {
+    double time_s = 0.0;
+    std::string camera_id;
+    Pose2 z_map_robot;
+    Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
+  };
+  const std::vector<CameraFix>& camera_fixes() const { return camera_fixes_; }
 
  private:
   void FlushDetections();
   void FixEkfPose();  // ExplorerOptions::EkfMotion::kRbpfFix
+  void FixRbpfFromCamera(const Pose3& camera_pose, const camnet::Matrix6d& camera_cov);
 
   ExplorerOptions options_;
   rbpf::RbpfMapper rbpf_;
@@ -188,6 +220,8 @@ class Explorer {
   std::vector<camnet::TagObservation> pending_tags_;
   std::map<std::string, int> outcomes_;
   int decisions_ = 0;
+  std::vector<CameraFix> camera_fixes_;
+  std::map<int, std::array<Eigen::Vector3d, 4>> target_corners_;  // by tag id, robot frame
 };
 
 }  // namespace sightline::exploration

@@ -107,8 +107,8 @@ TEST(CliExplore, SensorOverridesReachTheRunAndItsSummary) {
   EXPECT_EQ(bad.code, kExitUsage) << bad.err;
   EXPECT_NE(bad.err.find("--odometry-noise-scale"), std::string::npos) << bad.err;
   // NaN passes CLI11's own ranges; these options refuse it.
-  for (const char* option :
-       {"--alpha", "--odometry-noise-scale", "--proposal-information-scale", "--rbpf-fix-floor"}) {
+  for (const char* option : {"--alpha", "--odometry-noise-scale", "--proposal-information-scale",
+                             "--rbpf-fix-floor", "--camera-fix-inflation"}) {
     const testing::CliResult nan =
         testing::RunCli({"explore", "--world", testing::DataPath("worlds/corridor/world.yaml"),
                          option, "nan", "--out", out + "_nan"});
@@ -117,15 +117,16 @@ TEST(CliExplore, SensorOverridesReachTheRunAndItsSummary) {
 }
 
 // --rbpf-fix-floor weakens the RBPF's pose fixes of the camera EKF: with
-// nearest-frontier (which the EKF does not steer) the run is the same, and
-// the cameras' covariances grow, so their NEES against the truth falls.
+// nearest-frontier (which the EKF does not steer) and without the cameras'
+// fixes of the RBPF, the run is the same, and the cameras' covariances
+// grow, so their NEES against the truth falls.
 TEST(CliExplore, RbpfFixFloorLowersTheCameraNeesOfTheSameRun) {
   const auto run = [](const std::string& floor) {
     const std::string out = testing::ScratchDir() + "/explore_floor_" + floor;
-    const testing::CliResult r =
-        testing::RunCli({"explore", "--world", testing::DataPath("worlds/corridor/world.yaml"),
-                         "--strategy", "nearest-frontier", "--max-decisions", "12", "--particles",
-                         "5", "--seed", "2", "--rbpf-fix-floor", floor, "--out", out});
+    const testing::CliResult r = testing::RunCli(
+        {"explore", "--world", testing::DataPath("worlds/corridor/world.yaml"), "--strategy",
+         "nearest-frontier", "--max-decisions", "12", "--particles", "5", "--seed", "2",
+         "--rbpf-fix-floor", floor, "--camera-fixes", "off", "--out", out});
     EXPECT_EQ(r.code, kExitOk) << r.err;
     std::ifstream in(out + "/summary.json");
     return nlohmann::json::parse(in);
@@ -136,6 +137,32 @@ TEST(CliExplore, RbpfFixFloorLowersTheCameraNeesOfTheSameRun) {
   EXPECT_EQ(tight["map_error"], loose["map_error"]);
   ASSERT_GT(tight["cameras_mapped"].get<int>(), 0);
   EXPECT_LT(loose["camera_nees_per_dof"].get<double>(), tight["camera_nees_per_dof"].get<double>());
+}
+
+// --camera-fixes: detections of mapped cameras fix the RBPF (the default),
+// which changes the run; off, the laser alone localizes and none is used.
+TEST(CliExplore, CameraFixesReachTheRbpfUnlessTurnedOff) {
+  const auto run = [](const std::string& fixes) {
+    const std::string out = testing::ScratchDir() + "/explore_fixes_" + fixes;
+    const testing::CliResult r =
+        testing::RunCli({"explore", "--world", testing::DataPath("worlds/corridor/world.yaml"),
+                         "--strategy", "nearest-frontier", "--max-decisions", "12", "--particles",
+                         "5", "--seed", "2", "--camera-fixes", fixes, "--out", out});
+    EXPECT_EQ(r.code, kExitOk) << r.err;
+    std::ifstream in(out + "/summary.json");
+    return nlohmann::json::parse(in);
+  };
+  const nlohmann::json on = run("on"), off = run("off");
+  EXPECT_TRUE(on["camera_fixes_rbpf"].get<bool>());
+  EXPECT_FALSE(off["camera_fixes_rbpf"].get<bool>());
+  EXPECT_GT(on["camera_fixes"].get<int>(), 10);
+  EXPECT_EQ(off["camera_fixes"].get<int>(), 0);
+  EXPECT_NE(on["distance_m"], off["distance_m"]);
+  const testing::CliResult bad =
+      testing::RunCli({"explore", "--world", testing::DataPath("worlds/corridor/world.yaml"),
+                       "--camera-fixes", "maybe", "--out", testing::ScratchDir() + "/fixes_bad"});
+  EXPECT_EQ(bad.code, kExitUsage) << bad.err;
+  EXPECT_NE(bad.err.find("--camera-fixes"), std::string::npos) << bad.err;
 }
 
 // Without --alpha each strategy runs with its own default (infogain 0.25

@@ -35,6 +35,7 @@ struct ExploreArgs {
   double alpha = std::numeric_limits<double>::quiet_NaN();  // NaN: the strategy's default
   std::string proposal = "laplace";
   std::string ekf_motion = "fix";
+  std::string camera_fixes = "off";
   exploration::ExplorerOptions options;
   exploration::LoopOptions loop;
 };
@@ -63,6 +64,7 @@ int RunExplore(ExploreArgs args) {
       args.ekf_motion == "corrected"  ? exploration::ExplorerOptions::EkfMotion::kRbpfCorrected
       : args.ekf_motion == "odometry" ? exploration::ExplorerOptions::EkfMotion::kOdometry
                                       : exploration::ExplorerOptions::EkfMotion::kRbpfFix;
+  o.camera_fixes_rbpf = args.camera_fixes == "on";
   const std::vector<camnet::NetworkCamera> cameras = NetworkCameras(world);
   sim::SimulatorOptions sim_options;
   sim::Simulator simulator(world, sim_options, args.seed);
@@ -185,6 +187,9 @@ int RunExplore(ExploreArgs args) {
       {"odometry_noise_scale", args.odometry_noise_scale},
       {"ekf_motion", args.ekf_motion},
       {"rbpf_fix_floor_m", o.rbpf_fix_floor_m},
+      {"camera_fixes_rbpf", o.camera_fixes_rbpf},
+      {"camera_fix_inflation", o.camera_fix_inflation},
+      {"camera_fixes", explorer.camera_fixes().size()},
       {"finished", result.finished},
       {"stop_reason", result.stop_reason},
       {"decisions", result.records.size()},
@@ -291,6 +296,15 @@ void AddExploreCommand(CLI::App* app, CommandRunner* selected) {
                  "--ekf-motion fix: metres added in quadrature to the particles' spread in "
                  "the RBPF's pose fixes of the camera EKF (the fixes' errors are correlated "
                  "in time; the EKF takes them as independent)")
+      ->check(FiniteNumber(0.0, true))
+      ->capture_default_str();
+  ex->add_option("--camera-fixes", args->camera_fixes,
+                 "on: detections of mapped cameras fix the RBPF's pose (the robot pose each "
+                 "detection implies, from the camera EKF); off: the laser alone localizes")
+      ->check(CLI::IsMember({"on", "off"}))
+      ->capture_default_str();
+  ex->add_option("--camera-fix-inflation", o.camera_fix_inflation,
+                 "--camera-fixes on: factor on the covariance of the camera fixes")
       ->check(FiniteNumber(0.0, true))
       ->capture_default_str();
   ex->add_option("--ekf-motion-alphas", o.corrected_motion_alphas,

@@ -130,7 +130,8 @@ TEST(Explorer, TheCameraEkfFollowsTheRbpfPoseWithItsSpread) {
   TestSetup s("nearest-frontier", 1);
   s.options.ekf.odometry_noise = s.world.odometry_noise;
   ASSERT_EQ(s.options.ekf_motion, ExplorerOptions::EkfMotion::kRbpfFix);
-  s.options.rbpf_fix_floor_m = 0.05;  // a tight floor, for a tight bound below
+  s.options.rbpf_fix_floor_m = 0.05;    // a tight floor, for a tight bound below
+  s.options.camera_fixes_rbpf = false;  // the two EKFs would fix the RBPF differently
   Explorer fixed(s.options, s.world.target, s.cameras, s.world.start_pose_map_robot, 1);
   s.options.ekf_motion = ExplorerOptions::EkfMotion::kOdometry;
   Explorer odometry(s.options, s.world.target, s.cameras, s.world.start_pose_map_robot, 1);
@@ -147,6 +148,51 @@ TEST(Explorer, TheCameraEkfFollowsTheRbpfPoseWithItsSpread) {
   EXPECT_GT(p_odometry.trace(), 5.0 * p_fixed.trace());
   // Both filters see the same run: the same RBPF.
   EXPECT_EQ(fixed.EstimatedPose().x, odometry.EstimatedPose().x);
+}
+
+TEST(Explorer, MappedCamerasFixTheRbpfWhereTheRobotTrulyIs) {
+  // The first 14 m of the corridor pass its first cameras: once mapped, each
+  // of their detections gives the robot pose it implies. Those poses must be
+  // where the robot truly was, within their own covariance, and each must
+  // reach the RBPF's next update.
+  TestSetup s("nearest-frontier", 1);
+  s.options.ekf.odometry_noise = s.world.odometry_noise;
+  s.options.camera_fixes_rbpf = true;
+  Explorer e(s.options, s.world.target, s.cameras, s.world.start_pose_map_robot, 1);
+  sim::Simulator sim(s.world, {}, 3);
+  sim.DrivePath({{{14.0, 1.0}, {}}});
+  const RunLog& log = sim.log();
+  for (const RunLog::MessageRef& r : log.order) {
+    if (r.type == RunLog::MessageType::kOdometry) e.AddOdometry(log.odometry[r.index]);
+    if (r.type == RunLog::MessageType::kLaser) e.AddScan(log.scans[r.index]);
+    if (r.type == RunLog::MessageType::kDetection) e.AddDetection(log.detections[r.index]);
+  }
+  e.Decide();  // flushes the last detections
+  const auto& fixes = e.camera_fixes();
+  ASSERT_GE(fixes.size(), 5u);
+  double nees = 0.0, worst_m = 0.0;
+  int inside_99 = 0;
+  for (const Explorer::CameraFix& f : fixes) {
+    auto it = std::find_if(log.true_poses.begin(), log.true_poses.end(),
+                           [&](const TruePose& p) { return p.time_s >= f.time_s - 1e-9; });
+    ASSERT_NE(it, log.true_poses.end());
+    const Pose2& truth = it->pose_map_robot;
+    const Eigen::Vector3d err(f.z_map_robot.x - truth.x, f.z_map_robot.y - truth.y,
+                              NormalizeAngle(f.z_map_robot.yaw - truth.yaw));
+    const double d2 = err.dot(f.covariance.ldlt().solve(err));
+    nees += d2;
+    inside_99 += d2 < 11.34;  // chi^2(3) 99 %
+    worst_m = std::max(worst_m, err.head<2>().norm());
+  }
+  nees /= static_cast<double>(fixes.size());
+  // Measured: 187 fixes, 0.06 m / 0.03 m / 0.02-0.13 rad standard
+  // deviations, errors 0.05-0.13 m (the camera's own estimate error, shared
+  // by all its fixes), mean NEES 4.3 for 3 dof: 1.4x overconfident, which
+  // the RBPF's 4x inflation covers; 98 % inside the 99 % ellipsoid.
+  EXPECT_LT(nees, 2.0 * 3.0);
+  EXPECT_GT(inside_99, 0.9 * static_cast<double>(fixes.size()));
+  EXPECT_LT(worst_m, 0.2);
+  EXPECT_EQ(e.rbpf().num_pose_fixes_used(), static_cast<int>(fixes.size()));
 }
 
 TEST(Explorer, InfoGainDecisionsAreTheSameForAnyThreadCount) {
