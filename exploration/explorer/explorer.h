@@ -139,11 +139,13 @@ struct ExplorerOptions {
   // The camera network is then a set of landmarks the RBPF re-observes: a
   // camera re-visit can correct drift the laser cannot see (along
   // corridors), which is what Meger et al. 2008 use the network for.
-  // Off by default: in the hospital (seeds 1-5 and 16 of both strategies,
-  // tools/bench/results/exploration.md, session 8) it made neither strategy
-  // more accurate and infogain less so against nearest-frontier. The
-  // cameras are mapped from the RBPF's own poses and are no more accurate
-  // than the particles (4-5 cm), so they add little but their own error.
+  // Off by default: in the hospital (seeds 1-5, 9 and 16 of both
+  // strategies, tools/bench/results/exploration.md, session 8) it made
+  // neither strategy more accurate (map error +0.02 +- 0.29 points for
+  // nearest-frontier, -0.12 +- 0.57 for infogain), and infogain no better
+  // against nearest-frontier (+0.29 +- 0.21 points at comparable distance).
+  // The cameras are mapped from the RBPF's own poses and are no more
+  // accurate than the particles (4-5 cm): they add little but their error.
   bool camera_fixes_rbpf = false;
   double camera_fix_inflation = 4.0;  // covariance factor (2x the standard deviation)
   // Fixes whose implied robot pose lies farther than this from the
