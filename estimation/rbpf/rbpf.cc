@@ -22,7 +22,6 @@ double LogSumExp(const std::vector<double>& v) {
   return m + std::log(s);
 }
 
-// Stream id of particle i at update t (Rng::Fork).
 // a - b over (x, y, yaw), the yaw difference wrapped.
 Eigen::Vector3d Difference(const Pose2& a, const Pose2& b) {
   return Eigen::Vector3d(a.x - b.x, a.y - b.y, NormalizeAngle(a.yaw - b.yaw));
@@ -38,6 +37,7 @@ double GaussianLogDensity(const Eigen::Vector3d& e, const Eigen::Matrix3d& infor
          0.5 * (std::log(information.determinant()) - 3.0 * std::log(2.0 * M_PI));
 }
 
+// Stream id of particle i at update t (Rng::Fork).
 uint64_t Stream(int update, int particle) {
   return (static_cast<uint64_t>(update) << 20) ^ static_cast<uint64_t>(particle);
 }
@@ -176,7 +176,7 @@ UpdateReport RbpfMapper::AddScan(const LaserScan& scan) {
     // The prior of the proposal: the motion model, times the fix if any
     // (the product of two Gaussians; its normalizer, the fix's likelihood
     // given the motion prediction, is part of the weight below through
-    // FixLogLikelihood at the pose drawn or optimized).
+    // fix_log_likelihood at the pose drawn or optimized).
     Pose2 predicted = motion_predicted;
     Eigen::Matrix3d prior_information = motion_information;
     if (have_fix) {
@@ -418,8 +418,7 @@ double RbpfMapper::MapEntropy() const {
 }
 
 void PoseMoments::Add(const Pose2& pose, const Pose2& reference, double weight) {
-  const Eigen::Vector3d v(pose.x - reference.x, pose.y - reference.y,
-                          NormalizeAngle(pose.yaw - reference.yaw));
+  const Eigen::Vector3d v = Difference(pose, reference);
   sum_ += weight * v;
   sum2_ += weight * v * v.transpose();
 }
