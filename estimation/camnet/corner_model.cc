@@ -144,8 +144,6 @@ bool RobotPoseFromCamera(const Pose3& pose_map_camera, const Matrix6d& camera_co
   // off its estimate the residual stays large and the iteration zigzags
   // slowly (Gauss-Newton's neglected second-order term): it stops once the
   // step is far inside the result's own standard deviations.
-  Eigen::Vector3d step = Eigen::Vector3d::Constant(1.0);
-  Eigen::Matrix3d cov = Eigen::Matrix3d::Identity();
   const auto covariance_at = [&](const Eigen::MatrixXd& hr, const Eigen::MatrixXd& hc) {
     const Eigen::Matrix3d jtj = hr.transpose() * hr;
     const Eigen::MatrixXd a = jtj.ldlt().solve(hr.transpose());  // 3 x 2n
@@ -167,9 +165,9 @@ bool RobotPoseFromCamera(const Pose3& pose_map_camera, const Matrix6d& camera_co
         !(eig.eigenvalues().minCoeff() > 1e-12 * eig.eigenvalues().maxCoeff())) {
       return fail("the pixels do not determine the robot's pose");
     }
-    cov = covariance_at(h_robot, h_camera);
+    const Eigen::Matrix3d cov = covariance_at(h_robot, h_camera);
     const double cost = (z - h).squaredNorm();
-    step = jtj.ldlt().solve(h_robot.transpose() * (z - h));
+    Eigen::Vector3d step = jtj.ldlt().solve(h_robot.transpose() * (z - h));
     Eigen::VectorXd h_try;
     Eigen::MatrixXd unused_r, unused_c;
     for (int halving = 0; halving < 12; ++halving, step *= 0.5) {
@@ -187,10 +185,8 @@ bool RobotPoseFromCamera(const Pose3& pose_map_camera, const Matrix6d& camera_co
   if (!PredictCorners(x, pose_map_camera, intrinsics, points_robot, &h, &h_robot, &h_camera)) {
     return fail("a corner falls behind the camera");
   }
-  cov = covariance_at(h_robot, h_camera);
   result->pose_map_robot = x;
-  result->covariance = cov;
-  result->rms_px = std::sqrt((z - h).squaredNorm() / static_cast<double>(pixels_px.size()));
+  result->covariance = covariance_at(h_robot, h_camera);
   return true;
 }
 

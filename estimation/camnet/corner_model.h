@@ -62,7 +62,6 @@ bool PredictCorners(const Pose2& pose_map_robot, const Pose3& pose_map_camera,
 struct ImpliedRobotPose {
   Pose2 pose_map_robot;
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
-  double rms_px = 0.0;
 };
 bool RobotPoseFromCamera(const Pose3& pose_map_camera, const Matrix6d& camera_covariance,
                          const CameraIntrinsics& intrinsics,
