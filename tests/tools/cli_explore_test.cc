@@ -86,20 +86,65 @@ TEST(CliExplore, WritesEverythingForAShortNearestFrontierRun) {
     const double spread = std::stod(cols[13]);
     EXPECT_TRUE(std::isfinite(spread) && spread >= 0.0 && spread < 1.0) << decisions[i];
   }
+  // The summary pools error and spread over the decisions' rows (written to
+  // 0.1 mm, so a spread of a few millimetres is known to a few per cent); it
+  // counts the filter's updates and resamplings.
+  double error_sq = 0.0, spread_sq = 0.0;
+  for (size_t i = 1; i < decisions.size(); ++i) {
+    const std::vector<std::string> cols = Split(decisions[i]);
+    error_sq += std::pow(std::stod(cols[12]), 2);
+    spread_sq += std::pow(std::stod(cols[13]), 2);
+  }
+  ASSERT_GT(spread_sq, 0.0);
+  ASSERT_TRUE(s["rbpf_error_to_spread"].is_number()) << s["rbpf_error_to_spread"];
+  EXPECT_NEAR(s["rbpf_error_to_spread"].get<double>(), std::sqrt(error_sq / spread_sq),
+              0.03 * std::sqrt(error_sq / spread_sq));
+  const int updates = s["rbpf_updates"].get<int>();
+  EXPECT_GT(updates, 2);
+  EXPECT_GE(s["rbpf_resamplings"].get<int>(), 0);
+  EXPECT_LE(s["rbpf_resamplings"].get<int>(), updates);
 }
 
 TEST(CliExplore, SensorOverridesReachTheRunAndItsSummary) {
   const std::string out = testing::ScratchDir() + "/explore_overrides";
-  const testing::CliResult r = testing::RunCli(
-      {"explore", "--world", testing::DataPath("worlds/corridor/world.yaml"), "--strategy",
-       "nearest-frontier", "--max-decisions", "2", "--particles", "5", "--laser-range", "3",
-       "--odometry-noise-scale", "2.5", "--proposal-information-scale", "0.05", "--out", out});
+  const testing::CliResult r = testing::RunCli({"explore",
+                                                "--world",
+                                                testing::DataPath("worlds/corridor/world.yaml"),
+                                                "--strategy",
+                                                "nearest-frontier",
+                                                "--max-decisions",
+                                                "2",
+                                                "--particles",
+                                                "5",
+                                                "--laser-range",
+                                                "3",
+                                                "--odometry-noise-scale",
+                                                "2.5",
+                                                "--proposal-information-scale",
+                                                "0.05",
+                                                "--resample-threshold",
+                                                "0.25",
+                                                "--rbpf-motion-alphas",
+                                                "0.02",
+                                                "0.004",
+                                                "0.03",
+                                                "0.001",
+                                                "--out",
+                                                out});
   ASSERT_EQ(r.code, kExitOk) << r.err;
   std::ifstream in(out + "/summary.json");
   const nlohmann::json s = nlohmann::json::parse(in);
   EXPECT_DOUBLE_EQ(s["laser_range_m"].get<double>(), 3.0);
   EXPECT_DOUBLE_EQ(s["odometry_noise_scale"].get<double>(), 2.5);
   EXPECT_DOUBLE_EQ(s["proposal_information_scale"].get<double>(), 0.05);
+  EXPECT_DOUBLE_EQ(s["resample_threshold"].get<double>(), 0.25);
+  // The RBPF's motion model as given, then scaled with the odometry noise.
+  const std::vector<double> alphas = s["rbpf_motion_alphas"].get<std::vector<double>>();
+  ASSERT_EQ(alphas.size(), 4u);
+  EXPECT_NEAR(alphas[0], 0.05, 1e-12);
+  EXPECT_NEAR(alphas[1], 0.01, 1e-12);
+  EXPECT_NEAR(alphas[2], 0.075, 1e-12);
+  EXPECT_NEAR(alphas[3], 0.0025, 1e-12);
   // A scale must be positive: zero noise is not a robot.
   const testing::CliResult bad =
       testing::RunCli({"explore", "--world", testing::DataPath("worlds/corridor/world.yaml"),
@@ -107,13 +152,26 @@ TEST(CliExplore, SensorOverridesReachTheRunAndItsSummary) {
   EXPECT_EQ(bad.code, kExitUsage) << bad.err;
   EXPECT_NE(bad.err.find("--odometry-noise-scale"), std::string::npos) << bad.err;
   // NaN passes CLI11's own ranges; these options refuse it.
-  for (const char* option : {"--alpha", "--odometry-noise-scale", "--proposal-information-scale",
-                             "--rbpf-fix-floor", "--camera-fix-inflation"}) {
+  for (const char* option :
+       {"--alpha", "--odometry-noise-scale", "--proposal-information-scale", "--rbpf-fix-floor",
+        "--camera-fix-inflation", "--resample-threshold"}) {
     const testing::CliResult nan =
         testing::RunCli({"explore", "--world", testing::DataPath("worlds/corridor/world.yaml"),
                          option, "nan", "--out", out + "_nan"});
     EXPECT_EQ(nan.code, kExitUsage) << option << ": " << nan.err;
   }
+  // The RBPF refuses what it cannot use, and says what.
+  const testing::CliResult threshold =
+      testing::RunCli({"explore", "--world", testing::DataPath("worlds/corridor/world.yaml"),
+                       "--resample-threshold", "1.5", "--out", out + "_threshold"});
+  EXPECT_NE(threshold.code, kExitOk);
+  EXPECT_NE(threshold.err.find("resample_threshold must be in [0, 1]"), std::string::npos)
+      << threshold.err;
+  const testing::CliResult alphas_nan = testing::RunCli(
+      {"explore", "--world", testing::DataPath("worlds/corridor/world.yaml"),
+       "--rbpf-motion-alphas", "nan", "0.01", "0.01", "0.01", "--out", out + "_alphas"});
+  EXPECT_NE(alphas_nan.code, kExitOk);
+  EXPECT_NE(alphas_nan.err.find("motion alphas must be >= 0"), std::string::npos) << alphas_nan.err;
 }
 
 // --rbpf-fix-floor weakens the RBPF's pose fixes of the camera EKF: with

@@ -171,7 +171,16 @@ int RunExplore(ExploreArgs args) {
 
   const exploration::GroundTruthScore& s = result.final_score;
   double decision_s = 0.0;
-  for (const auto& r : result.records) decision_s += r.decision.seconds;
+  // The RBPF's honesty about its own error: at each decision the best
+  // particle's true position error against the particles' spread about it
+  // (E|e|^2 = trace of the position covariance when the spread is honest),
+  // pooled over the run: sqrt(sum |e|^2 / sum spread^2), 1 when consistent.
+  double error_sq = 0.0, spread_sq = 0.0;
+  for (const auto& r : result.records) {
+    decision_s += r.decision.seconds;
+    error_sq += r.truth.pose_error_m * r.truth.pose_error_m;
+    spread_sq += r.pose_stddev_m * r.pose_stddev_m;
+  }
   nlohmann::json summary{
       {"world", args.world},
       {"strategy", o.strategy_name},
@@ -181,6 +190,8 @@ int RunExplore(ExploreArgs args) {
                              ? nlohmann::json(nullptr)
                              : nlohmann::json(args.loop.max_execution_m)},
       {"particles", o.rbpf.num_particles},
+      {"rbpf_motion_alphas", o.rbpf.motion_alphas},
+      {"resample_threshold", o.rbpf.resample_threshold},
       {"proposal", args.proposal},
       {"proposal_information_scale", o.rbpf.proposal_information_scale},
       {"laser_range_m", world.laser.max_range_m},
@@ -209,6 +220,10 @@ int RunExplore(ExploreArgs args) {
       {"camera_median_error_deg", s.camera_median_error_rad * 180.0 / M_PI},
       {"camera_nees_per_dof", s.camera_nees_per_dof},
       {"cameras_inside_95", s.cameras_inside_95},
+      {"rbpf_error_to_spread",
+       spread_sq > 0.0 ? nlohmann::json(std::sqrt(error_sq / spread_sq)) : nlohmann::json(nullptr)},
+      {"rbpf_updates", explorer.rbpf().num_updates()},
+      {"rbpf_resamplings", explorer.rbpf().num_resamplings()},
       {"map_entropy", explorer.rbpf().MapEntropy()},
       {"trajectory_entropy", explorer.rbpf().TrajectoryEntropy()},
       {"unknown_information_nats_per_m2", explorer.rbpf().LearnedInformationPerArea()},
@@ -261,6 +276,11 @@ void AddExploreCommand(CLI::App* app, CommandRunner* selected) {
                  "decide again after driving this much of a plan, m (default: the whole plan)")
       ->check(CLI::PositiveNumber);
   ex->add_option("--particles", o.rbpf.num_particles, "RBPF particles")->capture_default_str();
+  ex->add_option("--resample-threshold", o.rbpf.resample_threshold,
+                 "RBPF: resample when the effective sample size falls below this fraction of "
+                 "the particles (Grisetti 2007's selective resampling), in [0, 1]")
+      ->check(FiniteNumber(0.0, false))
+      ->capture_default_str();
   ex->add_option("--proposal", args->proposal,
                  "RBPF proposal: laplace (Gaussian at the MAP pose with the odometry prior) or "
                  "sampled (Grisetti 2007's K poses around the match)")
@@ -306,6 +326,10 @@ void AddExploreCommand(CLI::App* app, CommandRunner* selected) {
   ex->add_option("--camera-fix-inflation", o.camera_fix_inflation,
                  "--camera-fixes on: factor on the covariance of the camera fixes")
       ->check(FiniteNumber(0.0, true))
+      ->capture_default_str();
+  ex->add_option("--rbpf-motion-alphas", o.rbpf.motion_alphas,
+                 "the RBPF's motion model: the 4 alphas of the odometry model (Probabilistic "
+                 "Robotics Table 5.6) applied to the whole increment between two filter updates")
       ->capture_default_str();
   ex->add_option("--ekf-motion-alphas", o.corrected_motion_alphas,
                  "noise of the camera EKF's motion input, the RBPF-corrected pose: the 4 alphas "
