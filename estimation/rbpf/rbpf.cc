@@ -273,6 +273,7 @@ UpdateReport RbpfMapper::AddScan(const LaserScan& scan) {
     p.total_log_weight += delta_log_weight;
   });
   for (char m : matched) report.matched_particles += m;
+  if (report.matched_particles == 0) ++num_unmatched_updates_;
 
   // 2. Selective resampling.
   const std::vector<double> weights = NormalizedWeights();

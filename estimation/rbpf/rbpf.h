@@ -204,6 +204,9 @@ class RbpfMapper : public Belief {
   Pose2 PoseMean(Eigen::Matrix3d* covariance) const;
   int num_updates() const { return num_updates_; }
   int num_resamplings() const { return num_resamplings_; }
+  // Updates in which no particle's scan matched its map (each particle fell
+  // back to its motion model, or to motion times a pose fix).
+  int num_unmatched_updates() const { return num_unmatched_updates_; }
   bool initialized() const { return !particles_.empty(); }
   // The odometry pose of the last update.
   const Pose2& last_update_odometry() const { return last_odometry_; }
@@ -277,6 +280,7 @@ class RbpfMapper : public Belief {
   LaserScan scan_geometry_;  // the last real scan, for predicted scans
   int num_updates_ = 0;
   int num_resamplings_ = 0;
+  int num_unmatched_updates_ = 0;
   struct PoseFix {
     Pose2 z;
     Eigen::Matrix3d covariance;

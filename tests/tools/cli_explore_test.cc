@@ -103,6 +103,8 @@ TEST(CliExplore, WritesEverythingForAShortNearestFrontierRun) {
   EXPECT_GT(updates, 2);
   EXPECT_GE(s["rbpf_resamplings"].get<int>(), 0);
   EXPECT_LE(s["rbpf_resamplings"].get<int>(), updates);
+  EXPECT_GE(s["rbpf_unmatched_updates"].get<int>(), 0);
+  EXPECT_LE(s["rbpf_unmatched_updates"].get<int>(), updates);
 }
 
 TEST(CliExplore, SensorOverridesReachTheRunAndItsSummary) {

@@ -224,6 +224,7 @@ int RunExplore(ExploreArgs args) {
        spread_sq > 0.0 ? nlohmann::json(std::sqrt(error_sq / spread_sq)) : nlohmann::json(nullptr)},
       {"rbpf_updates", explorer.rbpf().num_updates()},
       {"rbpf_resamplings", explorer.rbpf().num_resamplings()},
+      {"rbpf_unmatched_updates", explorer.rbpf().num_unmatched_updates()},
       {"map_entropy", explorer.rbpf().MapEntropy()},
       {"trajectory_entropy", explorer.rbpf().TrajectoryEntropy()},
       {"unknown_information_nats_per_m2", explorer.rbpf().LearnedInformationPerArea()},

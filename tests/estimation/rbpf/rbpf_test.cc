@@ -115,6 +115,7 @@ TEST(RbpfMapper, TrajectoryEntropyRisesWhenOnlyOdometryIsLeft) {
   RbpfMapper mapper(SmallFilter(20), 4);
   size_t i = 0;
   for (; i < log.scans.size() && mapper.num_updates() < 5; ++i) mapper.AddScan(log.scans[i]);
+  EXPECT_EQ(mapper.num_unmatched_updates(), 0);
   const double before = mapper.TrajectoryEntropy();
   std::vector<double> entropy{before};
   for (; i < log.scans.size() && mapper.num_updates() < 25; ++i) {
@@ -123,6 +124,8 @@ TEST(RbpfMapper, TrajectoryEntropyRisesWhenOnlyOdometryIsLeft) {
     if (mapper.AddScan(blind).updated) entropy.push_back(mapper.TrajectoryEntropy());
   }
   ASSERT_EQ(mapper.num_updates(), 25);
+  // Every blind update fell back to the motion model, and is counted so.
+  EXPECT_EQ(mapper.num_unmatched_updates(), 20);
   EXPECT_GT(entropy.back(), before + 1.0);
   EXPECT_GT(entropy.back(), entropy[entropy.size() / 2]);
 }
