@@ -126,6 +126,8 @@ TEST(CliExplore, SensorOverridesReachTheRunAndItsSummary) {
                                                 "0.05",
                                                 "--resample-threshold",
                                                 "0.25",
+                                                "--observation-gain",
+                                                "2",
                                                 "--rbpf-motion-alphas",
                                                 "0.02",
                                                 "0.004",
@@ -140,6 +142,7 @@ TEST(CliExplore, SensorOverridesReachTheRunAndItsSummary) {
   EXPECT_DOUBLE_EQ(s["odometry_noise_scale"].get<double>(), 2.5);
   EXPECT_DOUBLE_EQ(s["proposal_information_scale"].get<double>(), 0.05);
   EXPECT_DOUBLE_EQ(s["resample_threshold"].get<double>(), 0.25);
+  EXPECT_DOUBLE_EQ(s["observation_gain"].get<double>(), 2.0);
   // The RBPF's motion model as given, then scaled with the odometry noise.
   const std::vector<double> alphas = s["rbpf_motion_alphas"].get<std::vector<double>>();
   ASSERT_EQ(alphas.size(), 4u);
@@ -156,7 +159,7 @@ TEST(CliExplore, SensorOverridesReachTheRunAndItsSummary) {
   // NaN passes CLI11's own ranges; these options refuse it.
   for (const char* option :
        {"--alpha", "--odometry-noise-scale", "--proposal-information-scale", "--rbpf-fix-floor",
-        "--camera-fix-inflation", "--resample-threshold"}) {
+        "--camera-fix-inflation", "--resample-threshold", "--observation-gain"}) {
     const testing::CliResult nan =
         testing::RunCli({"explore", "--world", testing::DataPath("worlds/corridor/world.yaml"),
                          option, "nan", "--out", out + "_nan"});

@@ -192,6 +192,7 @@ int RunExplore(ExploreArgs args) {
       {"particles", o.rbpf.num_particles},
       {"rbpf_motion_alphas", o.rbpf.motion_alphas},
       {"resample_threshold", o.rbpf.resample_threshold},
+      {"observation_gain", o.rbpf.observation_gain},
       {"proposal", args.proposal},
       {"proposal_information_scale", o.rbpf.proposal_information_scale},
       {"laser_range_m", world.laser.max_range_m},
@@ -281,6 +282,12 @@ void AddExploreCommand(CLI::App* app, CommandRunner* selected) {
                  "RBPF: resample when the effective sample size falls below this fraction of "
                  "the particles (Grisetti 2007's selective resampling), in [0, 1]")
       ->check(FiniteNumber(0.0, false))
+      ->capture_default_str();
+  ex->add_option("--observation-gain", o.rbpf.observation_gain,
+                 "RBPF: the particles' log-weights are divided by this times the number of "
+                 "particles before normalizing (GMapping's ogain; larger keeps worse matches "
+                 "alive longer)")
+      ->check(FiniteNumber(0.0, true))
       ->capture_default_str();
   ex->add_option("--proposal", args->proposal,
                  "RBPF proposal: laplace (Gaussian at the MAP pose with the odometry prior) or "
