@@ -1,0 +1,450 @@
+#include "estimation/laser_graph/laser_graph.h"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+
+#include "estimation/geometry/error.h"
+#include "estimation/geometry/parallel.h"
+
+namespace sightline::laser_graph {
+
+namespace {
+
+bool Finite(double v) { return std::isfinite(v); }
+
+// A dense likelihood field over a rectangle of cells: exp(-d^2 / 2 sigma^2),
+// d the distance from the cell centre to the nearest wall hit of the submap
+// (Olson 2009's rasterized cost table, without the lookup-table
+// decimation).
+struct Field {
+  CellIndex lo;
+  int width = 0, height = 0;
+  double resolution = 0.05;
+  std::vector<float> v;
+  std::vector<uint8_t> occupied;
+  float At(int x, int y) const {
+    x -= lo.x;
+    y -= lo.y;
+    if (x < 0 || y < 0 || x >= width || y >= height) return 0.0f;
+    return v[static_cast<size_t>(y) * width + x];
+  }
+  bool Occupied(int x, int y) const {
+    x -= lo.x;
+    y -= lo.y;
+    if (x < 0 || y < 0 || x >= width || y >= height) return false;
+    return occupied[static_cast<size_t>(y) * width + x] != 0;
+  }
+};
+
+Field BuildField(const grid::OccupancyGrid& map, double sigma_m, double pad_m,
+                 double free_penalty) {
+  Field f;
+  f.resolution = map.resolution_m();
+  CellIndex lo, hi;
+  if (!map.Bounds(&lo, &hi)) return f;
+  const int pad = static_cast<int>(std::ceil(pad_m / f.resolution));
+  f.lo = {lo.x - pad, lo.y - pad};
+  f.width = hi.x - lo.x + 1 + 2 * pad;
+  f.height = hi.y - lo.y + 1 + 2 * pad;
+  f.v.assign(static_cast<size_t>(f.width) * f.height, 0.0f);
+  f.occupied.assign(f.v.size(), 0);
+  const int r = static_cast<int>(std::ceil(3.0 * sigma_m / f.resolution));
+  const double k = -0.5 / (sigma_m * sigma_m);
+  for (int y = lo.y; y <= hi.y; ++y) {
+    for (int x = lo.x; x <= hi.x; ++x) {
+      const CellIndex c{x, y};
+      if (!map.IsOccupied(c)) continue;
+      f.occupied[static_cast<size_t>(y - f.lo.y) * f.width + (x - f.lo.x)] = 1;
+      const Eigen::Vector2d hit = map.HitPosition(c);
+      for (int dy = -r; dy <= r; ++dy) {
+        for (int dx = -r; dx <= r; ++dx) {
+          const int fx = x + dx - f.lo.x, fy = y + dy - f.lo.y;
+          if (fx < 0 || fy < 0 || fx >= f.width || fy >= f.height) continue;
+          const Eigen::Vector2d centre = map.CellCenter({x + dx, y + dy});
+          const float val = static_cast<float>(std::exp(k * (centre - hit).squaredNorm()));
+          float& cell = f.v[static_cast<size_t>(fy) * f.width + fx];
+          cell = std::max(cell, val);
+        }
+      }
+    }
+  }
+  // A beam ending in space the submap saw free contradicts it: a wrong
+  // alignment puts many beams there, the right one almost none.
+  for (int y = 0; y < f.height; ++y)
+    for (int x = 0; x < f.width; ++x) {
+      float& cell = f.v[static_cast<size_t>(y) * f.width + x];
+      if (cell < 0.01f && map.IsFree({x + f.lo.x, y + f.lo.y}))
+        cell = static_cast<float>(-free_penalty);
+    }
+  return f;
+}
+
+struct Attempt {
+  int j = 0, i = 0;
+};
+
+struct SearchOutcome {
+  bool matched = false;
+  bool ambiguous = false;
+  bool disagreed = false;  // the two ways gave different relative poses
+  LoopClosure closure;
+};
+
+Eigen::Matrix3d SequentialInformation(const Pose2& rel, const LaserGraphOptions& o) {
+  const double d = rel.translation().norm();
+  const double st = o.sequential_sigma_m + o.sequential_sigma_per_m * d;
+  const double sr = o.sequential_sigma_rad + o.sequential_sigma_rad_per_m * d +
+                    o.sequential_sigma_rad_per_rad * std::abs(rel.yaw);
+  return Eigen::Vector3d(1.0 / (st * st), 1.0 / (st * st), 1.0 / (sr * sr)).asDiagonal();
+}
+
+// g2o's EdgeSE2 error of 'measurement' between a and b (factors.h).
+double EdgeChi2(const Pose2& a, const Pose2& b, const Pose2& measurement,
+                const Eigen::Matrix3d& information) {
+  const Pose2 rel = Between(a, b);
+  const Eigen::Vector2d dt = Eigen::Rotation2Dd(measurement.yaw).toRotationMatrix().transpose() *
+                             (rel.translation() - measurement.translation());
+  const Eigen::Vector3d e(dt.x(), dt.y(), NormalizeAngle(rel.yaw - measurement.yaw));
+  return e.dot(information * e);
+}
+
+// Matches keyframe 'probe''s scan against the submap of the keyframes
+// around 'center' whose distance along the trajectory lies in
+// [min_along, max_along]. The closure's measurement is center^-1 probe.
+SearchOutcome SearchOne(const std::vector<Keyframe>& kf, const std::vector<double>& along,
+                        int center, int probe, double min_along, double max_along,
+                        const grid::GridOptions& grid_options, const LaserGraphOptions& o) {
+  SearchOutcome out;
+  // The submap: keyframes around j, all well before i along the trajectory.
+  grid::OccupancyGrid submap(grid_options);
+  const int n = static_cast<int>(kf.size());
+  for (int k = std::max(0, center - o.submap_keyframes);
+       k <= std::min(n - 1, center + o.submap_keyframes); ++k) {
+    if (along[k] < min_along || along[k] > max_along) continue;
+    const LaserScan& s = *kf[k].scan;
+    submap.IntegrateScan(s.ranges_m, s.angle_min_rad, s.angle_increment_rad, s.max_range_m,
+                         kf[k].pose_map_robot * s.pose_robot_laser());
+  }
+  const Field field = BuildField(submap, o.field_sigma_m, o.search_m + 1.0, 0.0);
+  if (field.width == 0) return out;
+
+  const rbpf::ScanMatcher matcher(o.matcher);
+  const rbpf::PreparedScan scan = matcher.Prepare(*kf[probe].scan, grid_options.resolution_m);
+  const Eigen::Vector2d origin = kf[probe].scan->pose_robot_laser().translation();
+  std::vector<Eigen::Vector2d> pts, before;
+  for (size_t b = 0; b < scan.size(); b += static_cast<size_t>(o.search_beam_step)) {
+    pts.push_back(scan.end_points_robot[b]);
+    // Three cells back along the beam: clear of the wall's own blur of hits
+    // (the matcher's free points, sqrt(2) cells back, often are not).
+    const Eigen::Vector2d& e = scan.end_points_robot[b];
+    before.push_back(e - 3.0 * grid_options.resolution_m * (e - origin).normalized());
+  }
+  if (pts.size() < 10) return out;
+
+  const double res = field.resolution;
+  const int nt = static_cast<int>(std::round(o.search_m / res));
+  const int side = 2 * nt + 1;
+  const int ny = static_cast<int>(std::round(o.search_rad / o.search_step_rad));
+  const float penalty = static_cast<float>(-o.free_penalty);
+  std::vector<float> best(static_cast<size_t>(side) * side,
+                          -std::numeric_limits<float>::infinity());
+  std::vector<int> best_yaw(best.size(), 0);
+  const Pose2 x0 = kf[probe].pose_map_robot;
+  std::vector<int> cx(pts.size()), cy(pts.size()), fx(pts.size()), fy(pts.size());
+  for (int iy = -ny; iy <= ny; ++iy) {
+    const double yaw = x0.yaw + iy * o.search_step_rad;
+    const Eigen::Rotation2Dd rot(yaw);
+    for (size_t b = 0; b < pts.size(); ++b) {
+      const Eigen::Vector2d q = rot * pts[b] + x0.translation();
+      cx[b] = static_cast<int>(std::floor(q.x() / res));
+      cy[b] = static_cast<int>(std::floor(q.y() / res));
+      const Eigen::Vector2d f = rot * before[b] + x0.translation();
+      fx[b] = static_cast<int>(std::floor(f.x() / res));
+      fy[b] = static_cast<int>(std::floor(f.y() / res));
+    }
+    for (int dy = -nt; dy <= nt; ++dy) {
+      for (int dx = -nt; dx <= nt; ++dx) {
+        float sum = 0.0f;
+        for (size_t b = 0; b < pts.size(); ++b) {
+          // A beam that passed through a wall of the submap to reach its
+          // end point (the cell before it is occupied: GMapping's rule) sees
+          // that wall from its other side.
+          sum +=
+              field.Occupied(fx[b] + dx, fy[b] + dy) ? penalty : field.At(cx[b] + dx, cy[b] + dy);
+        }
+        const size_t idx = static_cast<size_t>(dy + nt) * side + (dx + nt);
+        if (sum > best[idx]) {
+          best[idx] = sum;
+          best_yaw[idx] = iy;
+        }
+      }
+    }
+  }
+  const size_t top = static_cast<size_t>(std::max_element(best.begin(), best.end()) - best.begin());
+  const double top_score = best[top] / static_cast<double>(pts.size());
+  LoopClosure& c = out.closure;
+  c.from = center;
+  c.to = probe;
+  c.score = top_score;
+  if (top_score < o.min_score) return out;
+  // The near-best set: offsets scoring at least near_best of the peak. Its
+  // spread is the match's uncertainty (Olson 2009, Sec. IV-C, estimates the
+  // covariance from the same cost surface): a blob where the scan fits one
+  // place only, a line along a featureless corridor (the scan fits all along
+  // it: nothing is known along it, everything across).
+  const float cut = static_cast<float>(o.near_best) * best[top];
+  Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+  Eigen::Matrix2d second = Eigen::Matrix2d::Zero();
+  int count = 0;
+  for (int dy = -nt; dy <= nt; ++dy)
+    for (int dx = -nt; dx <= nt; ++dx) {
+      const size_t idx = static_cast<size_t>(dy + nt) * side + (dx + nt);
+      if (best[idx] < cut) continue;
+      const Eigen::Vector2d v(dx * res, dy * res);
+      mean += v;
+      second += v * v.transpose();
+      ++count;
+    }
+  mean /= count;
+  Eigen::Matrix2d cov = second / count - mean * mean.transpose();
+  cov += Eigen::Matrix2d::Identity() * (res * res / 12.0);  // the search's quantization
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(cov);
+  c.sigma_across_m = std::sqrt(std::max(0.0, eig.eigenvalues()(0)));
+  c.sigma_along_m = std::sqrt(std::max(0.0, eig.eigenvalues()(1)));
+  if (c.sigma_along_m > o.max_sigma_m) {
+    out.ambiguous = true;  // it fits along a line or in several places
+    return out;
+  }
+  const int tx = static_cast<int>(top % side) - nt, ty = static_cast<int>(top / side) - nt;
+  const Pose2 found(x0.x + tx * res, x0.y + ty * res, x0.yaw + best_yaw[top] * o.search_step_rad);
+  // Polish: point-to-line Gauss-Newton against the submap, with the search's
+  // uncertainty as the prior (it keeps a featureless direction where the
+  // search put it).
+  Eigen::Matrix3d prior = Eigen::Matrix3d::Zero();
+  prior.topLeftCorner<2, 2>() = cov.inverse();
+  prior(2, 2) = 1.0 / std::pow(o.search_step_rad, 2);
+  const rbpf::MapEstimate refined = matcher.MapRefine(submap, scan, found, found, prior, 1.0);
+  const Pose2 pose =
+      refined.pose.IsFinite() && (refined.pose.translation() - found.translation()).norm() < 0.2
+          ? refined.pose
+          : found;
+  const rbpf::MatchEvaluation ev = matcher.Evaluate(submap, scan, pose);
+  c.matched_fraction = scan.size() > 0 ? static_cast<double>(ev.matched) / scan.size() : 0.0;
+  if (c.matched_fraction < o.min_matched_fraction) return out;
+  c.measurement = Between(kf[center].pose_map_robot, pose);
+  c.correction_m = (pose.translation() - x0.translation()).norm();
+  // The edge's information, in the frame of keyframe j (g2o's error is the
+  // translation error rotated into the measurement's frame: R_meas^T R_j^T).
+  const Eigen::Matrix2d r =
+      Eigen::Rotation2Dd(kf[center].pose_map_robot.yaw + c.measurement.yaw).toRotationMatrix();
+  const Eigen::Matrix2d cov_edge =
+      r.transpose() * (cov + Eigen::Matrix2d::Identity() * o.loop_sigma_m * o.loop_sigma_m) * r;
+  c.information.setZero();
+  c.information.topLeftCorner<2, 2>() = cov_edge.inverse();
+  c.information(2, 2) = 1.0 / (o.loop_sigma_rad * o.loop_sigma_rad);
+  out.matched = true;
+  return out;
+}
+
+// The closure between an earlier keyframe j and a later one i, found both
+// ways: i's scan in the submap around j and j's scan in the submap around i.
+// A right match gives the same relative pose both ways; a scan that sees
+// what its submap does not contain (the same hall seen facing the other way
+// by a 180 deg laser, or the room beside it through a wall) fits at some
+// offset one way and at another the other way (a reciprocal check, as
+// Olson 2009's and Hess et al. 2016's verification by a second match).
+SearchOutcome Search(const std::vector<Keyframe>& kf, const std::vector<double>& along,
+                     const Attempt& a, const grid::GridOptions& grid_options,
+                     const LaserGraphOptions& o) {
+  const double half = 0.5 * o.min_loop_separation_m;
+  SearchOutcome forward = SearchOne(kf, along, a.j, a.i, -std::numeric_limits<double>::infinity(),
+                                    along[a.i] - half, grid_options, o);
+  if (!forward.matched) return forward;
+  const SearchOutcome backward =
+      SearchOne(kf, along, a.i, a.j, along[a.j] + half, std::numeric_limits<double>::infinity(),
+                grid_options, o);
+  if (!backward.matched) return backward;
+  const Pose2 disagreement = forward.closure.measurement * backward.closure.measurement;
+  forward.closure.reciprocal_m = disagreement.translation().norm();
+  forward.closure.reciprocal_rad = std::abs(disagreement.yaw);
+  if (forward.closure.reciprocal_m > o.max_reciprocal_m ||
+      forward.closure.reciprocal_rad > o.max_reciprocal_rad) {
+    forward.matched = false;
+    forward.disagreed = true;
+  }
+  return forward;
+}
+
+}  // namespace
+
+LaserGraphOptions::LaserGraphOptions() {
+  solver.trust_region = smoother::SmootherOptions::TrustRegion::kLevenbergMarquardt;
+  solver.max_iterations = 50;
+}
+
+bool LaserGraphOptions::IsValid(std::string* why) const {
+  auto fail = [&](const std::string& m) {
+    if (why != nullptr) *why = m;
+    return false;
+  };
+  for (double v : {sequential_sigma_m, sequential_sigma_rad, loop_sigma_m, loop_sigma_rad,
+                   field_sigma_m, search_step_rad, attempt_spacing_m, max_sigma_m}) {
+    if (!Finite(v) || v <= 0.0) return fail("noise, step and spacing options must be > 0");
+  }
+  for (double v : {sequential_sigma_per_m, sequential_sigma_rad_per_m, sequential_sigma_rad_per_rad,
+                   min_loop_separation_m, max_loop_distance_m, search_m, search_rad, min_score,
+                   min_matched_fraction, max_loop_chi2}) {
+    if (!Finite(v) || v < 0.0) return fail("distance, score and bound options must be >= 0");
+  }
+  if (near_best <= 0.0 || near_best >= 1.0 || !Finite(near_best))
+    return fail("near_best must be in (0, 1)");
+  if (min_score > 1.0 || min_matched_fraction > 1.0)
+    return fail("min_score and min_matched_fraction must be <= 1");
+  if (search_m > 5.0 || search_rad > 1.0)
+    return fail("search_m must be <= 5 m and search_rad <= 1 rad");
+  if (submap_keyframes < 1 || search_beam_step < 1 || max_rejection_rounds < 0 || threads < 1)
+    return fail("submap_keyframes, search_beam_step and threads must be >= 1");
+  std::string m;
+  if (!matcher.IsValid(&m)) return fail("matcher: " + m);
+  if (!solver.IsValid(&m)) return fail("solver: " + m);
+  return true;
+}
+
+LaserGraphResult SmoothLaserGraph(const std::vector<Keyframe>& kf, const grid::GridOptions& grid,
+                                  const LaserGraphOptions& o) {
+  const auto start = std::chrono::steady_clock::now();
+  std::string why;
+  if (!o.IsValid(&why)) throw InputError("laser graph options: " + why);
+  if (!grid.IsValid(&why)) throw InputError("laser graph grid options: " + why);
+  LaserGraphResult r;
+  const int n = static_cast<int>(kf.size());
+  std::vector<double> along(kf.size(), 0.0);
+  for (int k = 0; k < n; ++k) {
+    if (kf[k].scan == nullptr)
+      throw InputError("laser graph: keyframe " + std::to_string(k) + " has no scan");
+    const Pose2& p = kf[k].pose_map_robot;
+    if (!p.IsFinite() || !Finite(kf[k].time_s))
+      throw InputError("laser graph: keyframe " + std::to_string(k) + " is not finite");
+    if (k > 0) {
+      if (kf[k].time_s < kf[k - 1].time_s)
+        throw InputError("laser graph: keyframe " + std::to_string(k) + " is earlier than " +
+                         std::to_string(k - 1));
+      along[k] = along[k - 1] + (p.translation() - kf[k - 1].pose_map_robot.translation()).norm();
+    }
+  }
+  r.poses.reserve(kf.size());
+  for (const Keyframe& k : kf) r.poses.push_back(k.pose_map_robot);
+  if (n < 2) return r;
+
+  // Candidates: from every attempt_spacing_m of trajectory, the nearest
+  // earlier keyframe far enough back along it.
+  std::vector<Attempt> attempts;
+  double last_attempt = -std::numeric_limits<double>::infinity();
+  const double d2 = o.max_loop_distance_m * o.max_loop_distance_m;
+  for (int i = 0; i < n; ++i) {
+    if (along[i] - last_attempt < o.attempt_spacing_m) continue;
+    int best = -1;
+    double best_d2 = d2;
+    for (int j = 0; j < i && along[i] - along[j] >= o.min_loop_separation_m; ++j) {
+      const double dd =
+          (kf[i].pose_map_robot.translation() - kf[j].pose_map_robot.translation()).squaredNorm();
+      if (dd < best_d2) {
+        best_d2 = dd;
+        best = j;
+      }
+    }
+    if (best < 0) continue;
+    attempts.push_back({best, i});
+    last_attempt = along[i];
+  }
+  r.attempts = static_cast<int>(attempts.size());
+  std::vector<SearchOutcome> outcomes(attempts.size());
+  ParallelFor(static_cast<int>(attempts.size()), o.threads,
+              [&](int a) { outcomes[a] = Search(kf, along, attempts[a], grid, o); });
+  std::vector<LoopClosure> loops;
+  for (const SearchOutcome& s : outcomes) {
+    if (s.matched) {
+      loops.push_back(s.closure);
+    } else if (s.ambiguous) {
+      ++r.refused_ambiguous;
+    } else if (s.disagreed) {
+      ++r.refused_reciprocal;
+    } else {
+      ++r.refused_score;
+    }
+  }
+
+  // Solve, drop the most inconsistent loop edge, solve again.
+  std::vector<bool> active(loops.size(), true);
+  for (int round = 0;; ++round) {
+    smoother::PoseGraphSmoother graph;
+    for (int k = 0; k < n; ++k) graph.AddPose2(k, kf[k].pose_map_robot);
+    graph.SetConstant(0);
+    for (int k = 0; k + 1 < n; ++k) {
+      const Pose2 rel = Between(kf[k].pose_map_robot, kf[k + 1].pose_map_robot);
+      graph.AddRelativePose2(k, k + 1, rel, SequentialInformation(rel, o));
+    }
+    int edges = 0;
+    for (size_t l = 0; l < loops.size(); ++l) {
+      if (!active[l]) continue;
+      graph.AddRelativePose2(loops[l].from, loops[l].to, loops[l].measurement,
+                             loops[l].information);
+      ++edges;
+    }
+    if (edges > 0) r.solve = graph.Solve(o.solver);
+    std::vector<Pose2> poses(kf.size());
+    for (int k = 0; k < n; ++k) poses[k] = edges > 0 ? graph.pose2(k) : kf[k].pose_map_robot;
+    double worst = -1.0;
+    int worst_l = -1;
+    for (size_t l = 0; l < loops.size(); ++l) {
+      loops[l].chi2 = EdgeChi2(poses[loops[l].from], poses[loops[l].to], loops[l].measurement,
+                               loops[l].information);
+      if (active[l] && loops[l].chi2 > worst) {
+        worst = loops[l].chi2;
+        worst_l = static_cast<int>(l);
+      }
+    }
+    if (edges > 0 && !r.solve.usable) {
+      // Keep the filter's trajectory rather than an unconverged solution.
+      for (LoopClosure& c : loops) c.accepted = false;
+      r.closures = loops;
+      r.accepted = 0;
+      r.rejected_inconsistent = 0;
+      r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      return r;
+    }
+    r.poses = poses;
+    if (worst_l < 0 || worst <= o.max_loop_chi2 || round >= o.max_rejection_rounds) break;
+    active[worst_l] = false;
+  }
+  for (size_t l = 0; l < loops.size(); ++l) {
+    loops[l].accepted = active[l];
+    r.accepted += active[l] ? 1 : 0;
+    r.rejected_inconsistent += active[l] ? 0 : 1;
+  }
+  r.closures = std::move(loops);
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return r;
+}
+
+grid::OccupancyGrid RenderMap(const std::vector<Keyframe>& kf, const std::vector<Pose2>& poses,
+                              const grid::GridOptions& grid) {
+  if (poses.size() != kf.size())
+    throw InputError("laser graph: " + std::to_string(poses.size()) + " poses for " +
+                     std::to_string(kf.size()) + " keyframes");
+  grid::OccupancyGrid map(grid);
+  for (size_t k = 0; k < kf.size(); ++k) {
+    if (kf[k].scan == nullptr)
+      throw InputError("laser graph: keyframe " + std::to_string(k) + " has no scan");
+    const LaserScan& s = *kf[k].scan;
+    map.IntegrateScan(s.ranges_m, s.angle_min_rad, s.angle_increment_rad, s.max_range_m,
+                      poses[k] * s.pose_robot_laser());
+  }
+  return map;
+}
+
+}  // namespace sightline::laser_graph

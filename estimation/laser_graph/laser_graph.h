@@ -1,0 +1,158 @@
+// A pose-graph back end over the RBPF's laser keyframes: it closes the loops
+// the particle filter could not close.
+//
+// Why: a particle filter can only close a loop if some particle's history is
+// right when the loop closes. On the hospital runs of issue 6 the RBPF
+// sometimes slips in one update (a scan that fits two places along a
+// corridor), the wrong lineage takes over, and every particle then agrees on
+// a map that is 0.3-0.8 m off (tools/bench/results/exploration.md, session
+// 9). A pose graph keeps the whole trajectory adjustable: this is the
+// graph-based SLAM back end of Lu & Milios 1997 and Konolige et al. 2010
+// ("Efficient sparse pose adjustment for 2D mapping", the Karto back end),
+// with loop closures found by correlative scan matching against submaps
+// (Olson 2009, "Real-time correlative scan matching"; Hess et al. 2016,
+// Cartographer's constraint builder).
+//
+// The graph:
+//   * nodes: the keyframes, the best particle's trajectory at its filter
+//     updates (each with the scan the filter integrated there);
+//   * sequential edges: the best particle's relative motion between
+//     consecutive keyframes. It already contains every correction the
+//     filter's scan matching made against its whole map (the small loops it
+//     did close), so without loop closures the graph's solution is the
+//     filter's trajectory and the rendered map is its map. Its noise grows
+//     with the motion (options below): the filter's own spread is no guide,
+//     since it is overconfident by a factor 2-3 on those runs;
+//   * loop-closure edges: keyframe i matched against a submap rendered from
+//     the keyframes around an earlier keyframe j (at least
+//     min_loop_separation_m before i along the trajectory, within
+//     max_loop_distance_m of it by the current estimate). The search is
+//     exhaustive over +-search_m, +-search_rad on a likelihood field of the
+//     submap (a beam ending in space the submap saw free scores
+//     -free_penalty), so a loop the filter missed by most of a metre is found;
+//     the result is polished by the point-to-line matcher
+//     (rbpf::ScanMatcher::MapRefine).
+// A match becomes an edge only if it is good and unique: enough of the scan
+// on the submap's walls (min_score, min_matched_fraction), and the offsets
+// that fit nearly as well as the best (near_best of its score) all within a
+// small blob around it (max_sigma_m in every direction; the spread of that
+// set, from the search's own cost surface as in Olson 2009, Sec. IV-C, is
+// also the edge's translation uncertainty, plus loop_sigma_m). A corridor
+// seen without features fits all along itself and is refused: that is
+// exactly the match that slipped in the filter. The graph is then solved
+// (Ceres, SuiteSparse), each loop edge's residual tested against the
+// chi-square bound, the worst outlier removed and the graph solved again
+// until every remaining loop edge is consistent with the rest (iterative
+// outlier rejection as in Olson's and Latif et al. 2013's consistency checks,
+// kept simple: one edge at a time).
+#ifndef SIGHTLINE_ESTIMATION_LASER_GRAPH_LASER_GRAPH_H_
+#define SIGHTLINE_ESTIMATION_LASER_GRAPH_LASER_GRAPH_H_
+
+#include <string>
+#include <vector>
+
+#include "estimation/geometry/pose2.h"
+#include "estimation/grid/occupancy_grid.h"
+#include "estimation/rbpf/scan_matcher.h"
+#include "estimation/smoother/pose_graph.h"
+#include "frontends/sensors/sensor_data.h"
+
+namespace sightline::laser_graph {
+
+struct Keyframe {
+  double time_s = 0.0;
+  Pose2 pose_map_robot;
+  const LaserScan* scan = nullptr;  // not owned; outlives the call
+};
+
+struct LaserGraphOptions {
+  // Sequential edge noise, per edge: sigma_t = sigma_m + sigma_per_m * |dt|,
+  // sigma_yaw = sigma_rad + sigma_rad_per_m * |dt| + sigma_rad_per_rad * |dyaw|.
+  double sequential_sigma_m = 0.01;
+  double sequential_sigma_per_m = 0.03;
+  double sequential_sigma_rad = 0.002;
+  double sequential_sigma_rad_per_m = 0.004;
+  double sequential_sigma_rad_per_rad = 0.03;
+
+  // Loop-closure candidates.
+  double min_loop_separation_m = 10.0;  // along the trajectory
+  double max_loop_distance_m = 5.0;     // between the estimated poses
+  double attempt_spacing_m = 2.0;       // along the trajectory, between attempts
+  int submap_keyframes = 10;            // keyframes either side of j in its submap
+
+  // Correlative search and acceptance.
+  double search_m = 1.0;
+  double search_rad = 0.25;
+  double search_step_rad = 0.01;
+  int search_beam_step = 3;
+  double field_sigma_m = 0.1;  // likelihood field exp(-d^2 / 2 sigma^2) of the submap's walls
+  double free_penalty = 0.5;   // field value of known-free cells away from walls
+  double min_score = 0.55;     // mean field value over the scan's used beams
+  // The match's uncertainty: the spread of the offsets scoring at least
+  // near_best of the peak; refused when it is wider than max_sigma_m in any
+  // direction (the scan fits along a line or in several places).
+  double near_best = 0.9;
+  double max_sigma_m = 0.1;
+  double min_matched_fraction = 0.6;  // after the refinement (ScanMatcher::Evaluate)
+  // The reciprocal match (j's scan in i's submap) must give the same
+  // relative pose within these.
+  double max_reciprocal_m = 0.08;
+  double max_reciprocal_rad = 0.02;
+
+  // Loop edge noise, and the consistency test after the solve.
+  double loop_sigma_m = 0.05;
+  double loop_sigma_rad = 0.01;
+  double max_loop_chi2 = 11.34;  // chi-square 99 %, 3 dof
+  int max_rejection_rounds = 50;
+
+  rbpf::ScanMatcherOptions matcher;
+  smoother::SmootherOptions solver;
+  int threads = 1;  // loop-closure searches in parallel
+
+  LaserGraphOptions();
+  bool IsValid(std::string* why) const;
+};
+
+struct LoopClosure {
+  int from = 0;       // the earlier keyframe (j)
+  int to = 0;         // the later keyframe (i)
+  Pose2 measurement;  // pose_j^-1 pose_i
+  // g2o's (dx, dy, dyaw) error in the frame of the measurement: the search's
+  // near-best spread plus loop_sigma_m, and loop_sigma_rad.
+  Eigen::Matrix3d information = Eigen::Matrix3d::Identity();
+  double score = 0.0;
+  double sigma_across_m = 0.0;  // the near-best set's narrowest and widest spread
+  double sigma_along_m = 0.0;
+  double matched_fraction = 0.0;
+  double correction_m = 0.0;  // how far the match moved keyframe i from its estimate
+  double chi2 = 0.0;          // the edge's residual at the final solution
+  double reciprocal_m = 0.0;  // disagreement of the two ways' relative poses
+  double reciprocal_rad = 0.0;
+  bool accepted = false;  // survived the consistency test
+};
+
+struct LaserGraphResult {
+  std::vector<Pose2> poses;           // per keyframe, the solution
+  std::vector<LoopClosure> closures;  // matched candidates (accepted or rejected by the test)
+  int attempts = 0;                   // loop-closure candidates searched
+  int refused_score = 0;              // refused by the matcher: score or matched fraction
+  int refused_ambiguous = 0;          // refused by the matcher: not unique
+  int refused_reciprocal = 0;         // the two ways disagreed
+  int accepted = 0;
+  int rejected_inconsistent = 0;
+  smoother::SmootherSummary solve;
+  double seconds = 0.0;
+};
+
+// Solves the graph. Throws InputError when the options are invalid, a
+// keyframe has no scan, or the keyframes are not in time order.
+LaserGraphResult SmoothLaserGraph(const std::vector<Keyframe>& keyframes,
+                                  const grid::GridOptions& grid, const LaserGraphOptions& options);
+
+// The occupancy grid of all keyframes' scans at the given poses.
+grid::OccupancyGrid RenderMap(const std::vector<Keyframe>& keyframes,
+                              const std::vector<Pose2>& poses, const grid::GridOptions& grid);
+
+}  // namespace sightline::laser_graph
+
+#endif  // SIGHTLINE_ESTIMATION_LASER_GRAPH_LASER_GRAPH_H_

@@ -1,0 +1,209 @@
+// The laser pose-graph back end (estimation/laser_graph): on simulated drives
+// with a known trajectory, it keeps a right trajectory, pulls a slipped one
+// back when the loop closes, and does not invent closures along a corridor.
+#include "estimation/laser_graph/laser_graph.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <vector>
+
+#include "frontends/io/path_file.h"
+#include "frontends/io/world_file.h"
+#include "frontends/sim/simulator.h"
+#include "tests/support/test_support.h"
+
+namespace sightline::laser_graph {
+namespace {
+
+// The true pose at (or just before) time t.
+Pose2 TruthAt(const RunLog& log, double t) {
+  auto it = std::upper_bound(log.true_poses.begin(), log.true_poses.end(), t,
+                             [](double time, const TruePose& p) { return time < p.time_s; });
+  if (it != log.true_poses.begin()) --it;
+  return it->pose_map_robot;
+}
+
+// Keyframes at the true poses, one per 0.5 m or 0.25 rad, as the RBPF
+// updates.
+std::vector<Keyframe> TrueKeyframes(const RunLog& log) {
+  std::vector<Keyframe> kf;
+  for (const LaserScan& s : log.scans) {
+    const Pose2 p = TruthAt(log, s.time_s);
+    if (!kf.empty()) {
+      const Pose2 d = Between(kf.back().pose_map_robot, p);
+      if (d.translation().norm() < 0.5 && std::abs(d.yaw) < 0.25) continue;
+    }
+    kf.push_back({s.time_s, p, &s});
+  }
+  return kf;
+}
+
+RunLog Drive(const std::string& world_name, const std::vector<Waypoint>& path) {
+  World world = io::ReadWorldFile(testing::DataPath("worlds/" + world_name + "/world.yaml"));
+  world.cameras.clear();
+  sim::Simulator sim(world, {}, 3);
+  sim.DrivePath(path);
+  return sim.log();
+}
+
+// The hospital demo drive: from the lobby down the west corridor, round
+// through the bottom hall and up the east corridor, back through the lobby.
+RunLog HospitalDrive() {
+  return Drive("hospital", io::ReadPathFile(testing::DataPath("worlds/hospital/demo_path.txt")));
+}
+
+// From keyframe 'from' on, the trajectory slips by 'slip' (applied in the
+// map frame about keyframe 'from''s position): a filter's wrong match.
+std::vector<Keyframe> Slipped(std::vector<Keyframe> kf, size_t from, const Pose2& slip) {
+  const Pose2 pivot(kf[from].pose_map_robot.x, kf[from].pose_map_robot.y, 0.0);
+  const Pose2 t = pivot * slip * pivot.Inverse();
+  for (size_t k = from; k < kf.size(); ++k) kf[k].pose_map_robot = t * kf[k].pose_map_robot;
+  return kf;
+}
+
+struct Errors {
+  double max_m = 0.0, rms_m = 0.0;
+};
+Errors ErrorsAgainst(const std::vector<Keyframe>& truth, const std::vector<Pose2>& poses) {
+  Errors e;
+  double sum = 0.0;
+  for (size_t k = 0; k < truth.size(); ++k) {
+    const double d = (truth[k].pose_map_robot.translation() - poses[k].translation()).norm();
+    e.max_m = std::max(e.max_m, d);
+    sum += d * d;
+  }
+  e.rms_m = std::sqrt(sum / truth.size());
+  return e;
+}
+
+std::vector<Pose2> PosesOf(const std::vector<Keyframe>& kf) {
+  std::vector<Pose2> p;
+  for (const Keyframe& k : kf) p.push_back(k.pose_map_robot);
+  return p;
+}
+
+TEST(LaserGraph, TheTrueTrajectoryClosesItsLoopAndStaysPut) {
+  const RunLog log = HospitalDrive();
+  const std::vector<Keyframe> kf = TrueKeyframes(log);
+  ASSERT_GT(kf.size(), 250u);
+  const LaserGraphResult r = SmoothLaserGraph(kf, grid::GridOptions(), LaserGraphOptions());
+  // The drive comes back through the lobby: loops are found there, all
+  // consistent with the truth.
+  EXPECT_GE(r.accepted, 2);
+  EXPECT_EQ(r.rejected_inconsistent, 0);
+  for (const LoopClosure& c : r.closures) {
+    EXPECT_LT(c.correction_m, 0.05) << c.from << " -> " << c.to;
+  }
+  const Errors e = ErrorsAgainst(kf, r.poses);
+  EXPECT_LT(e.max_m, 0.03);
+}
+
+TEST(LaserGraph, PullsASlippedTrajectoryBackWhenTheLoopCloses) {
+  const RunLog log = HospitalDrive();
+  const std::vector<Keyframe> truth = TrueKeyframes(log);
+  // Halfway down the west corridor (y = -15) the trajectory slips 0.3 m
+  // back along it and turns 0.012 rad, as infogain seed 25's filter did:
+  // by the time the drive is back in the lobby it is half a metre off, a
+  // loop the filter could not close.
+  size_t from = 0;
+  for (size_t k = 0; k < truth.size(); ++k) {
+    const Pose2& p = truth[k].pose_map_robot;
+    if (p.x < -3.0 && p.y < -15.0) {
+      from = k;
+      break;
+    }
+  }
+  ASSERT_GT(from, 0u);
+  const std::vector<Keyframe> slipped = Slipped(truth, from, Pose2(0.0, -0.3, 0.012));
+  const Errors before = ErrorsAgainst(truth, PosesOf(slipped));
+  ASSERT_GT(before.max_m, 0.5);
+  const LaserGraphResult r = SmoothLaserGraph(slipped, grid::GridOptions(), LaserGraphOptions());
+  EXPECT_GE(r.accepted, 2);
+  EXPECT_EQ(r.rejected_inconsistent, 0);
+  // The slip was one jump, but the graph's noise model spreads the
+  // correction over the whole loop (every sequential edge equally
+  // uncertain), so part of the error stays where the slip was: the RMS
+  // error drops by half (measured 0.32 -> 0.19 m), the largest by a third.
+  const Errors after = ErrorsAgainst(truth, r.poses);
+  EXPECT_LT(after.max_m, 0.8 * before.max_m) << "before " << before.max_m;
+  EXPECT_LT(after.rms_m, 0.65 * before.rms_m) << "before " << before.rms_m;
+  // Where the loop closed (the last keyframes, past the lobby), the error is
+  // the submap's own: centimetres.
+  EXPECT_LT((truth.back().pose_map_robot.translation() - r.poses.back().translation()).norm(),
+            0.08);
+  // The map of the smoothed trajectory is closer to the map of the true
+  // one: fewer cells occupied in one and free in the other.
+  const grid::OccupancyGrid fixed = RenderMap(slipped, r.poses, grid::GridOptions());
+  const grid::OccupancyGrid right = RenderMap(truth, PosesOf(truth), grid::GridOptions());
+  const grid::OccupancyGrid broken = RenderMap(slipped, PosesOf(slipped), grid::GridOptions());
+  auto disagreements = [&](const grid::OccupancyGrid& m) {
+    CellIndex lo, hi;
+    int bad = 0;
+    if (!right.Bounds(&lo, &hi)) return -1;
+    for (int y = lo.y; y <= hi.y; ++y)
+      for (int x = lo.x; x <= hi.x; ++x) {
+        const CellIndex c{x, y};
+        bad += (right.IsOccupied(c) && m.IsFree(c)) || (right.IsFree(c) && m.IsOccupied(c));
+      }
+    return bad;
+  };
+  EXPECT_LT(disagreements(fixed), disagreements(broken));
+}
+
+TEST(LaserGraph, AFeaturelessCorridorGivesNoClosureAndNoHarm) {
+  // The corridor world without loops, driven east and back: the way back
+  // passes the same walls, but where they have no features a match fits
+  // anywhere along them and must be refused, not believed.
+  const RunLog log = Drive("corridor", {{{30.0, 1.0}, {}}, {{2.0, 1.0}, {}}});
+  const std::vector<Keyframe> truth = TrueKeyframes(log);
+  size_t turn = 0;
+  for (size_t k = 0; k < truth.size(); ++k)
+    if (truth[k].pose_map_robot.x > truth[turn].pose_map_robot.x) turn = k;
+  const std::vector<Keyframe> slipped = Slipped(truth, turn + 2, Pose2(0.5, 0.0, 0.0));
+  const LaserGraphResult r = SmoothLaserGraph(slipped, grid::GridOptions(), LaserGraphOptions());
+  EXPECT_GT(r.attempts, 5);
+  EXPECT_GT(r.refused_ambiguous, 5);
+  EXPECT_EQ(r.accepted, 0);
+  const Errors before = ErrorsAgainst(truth, PosesOf(slipped));
+  const Errors after = ErrorsAgainst(truth, r.poses);
+  EXPECT_LE(after.max_m, before.max_m + 0.05);
+  EXPECT_LE(after.rms_m, before.rms_m + 0.02);
+}
+
+TEST(LaserGraph, BadInputIsAnInputErrorNamingTheKeyframe) {
+  const RunLog log = Drive("loop", {{{6.0, 1.0}, {}}});
+  std::vector<Keyframe> kf = TrueKeyframes(log);
+  ASSERT_GE(kf.size(), 4u);
+  std::vector<Keyframe> no_scan = kf;
+  no_scan[2].scan = nullptr;
+  EXPECT_TRUE(testing::ThrowsInputError(
+      [&] { SmoothLaserGraph(no_scan, grid::GridOptions(), LaserGraphOptions()); },
+      {"keyframe 2", "no scan"}));
+  std::vector<Keyframe> nan = kf;
+  nan[3].pose_map_robot.x = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_TRUE(testing::ThrowsInputError(
+      [&] { SmoothLaserGraph(nan, grid::GridOptions(), LaserGraphOptions()); },
+      {"keyframe 3", "not finite"}));
+  std::vector<Keyframe> order = kf;
+  std::swap(order[1], order[2]);
+  EXPECT_TRUE(testing::ThrowsInputError(
+      [&] { SmoothLaserGraph(order, grid::GridOptions(), LaserGraphOptions()); },
+      {"keyframe 2", "earlier"}));
+  LaserGraphOptions bad;
+  bad.near_best = 1.5;
+  EXPECT_TRUE(testing::ThrowsInputError([&] { SmoothLaserGraph(kf, grid::GridOptions(), bad); },
+                                        {"near_best"}));
+  EXPECT_TRUE(testing::ThrowsInputError([&] { RenderMap(kf, {Pose2()}, grid::GridOptions()); },
+                                        {"1 poses", "keyframes"}));
+  // Too short for any loop: the input comes back unchanged.
+  const LaserGraphResult r = SmoothLaserGraph(kf, grid::GridOptions(), LaserGraphOptions());
+  EXPECT_EQ(r.attempts, 0);
+  for (size_t k = 0; k < kf.size(); ++k)
+    EXPECT_TRUE(testing::Pose2Near(kf[k].pose_map_robot, r.poses[k], 1e-12, 1e-12));
+}
+
+}  // namespace
+}  // namespace sightline::laser_graph
