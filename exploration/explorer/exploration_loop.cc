@@ -135,63 +135,65 @@ TruthScorer::TruthScorer(const World& world) : world_(world) {
   reachable_area_m2_ = static_cast<double>(count) * m.geometry().CellArea();
 }
 
-GroundTruthScore TruthScorer::Score(const Explorer& explorer, const Pose2& true_pose) const {
-  GroundTruthScore s;
-  s.reachable_area_m2 = reachable_area_m2_;
+void TruthScorer::ScoreMap(const grid::OccupancyGrid& map, GroundTruthScore* s) const {
+  s->reachable_area_m2 = reachable_area_m2_;
   const OccupancyMap& truth = world_.map;
   const GridGeometry& g = truth.geometry();
-  if (explorer.rbpf().initialized()) {
-    const grid::OccupancyGrid& map = explorer.BestMap();
-    size_t explored = 0, observed = 0;
-    for (int y = 0; y < g.height; ++y) {
-      for (int x = 0; x < g.width; ++x) {
-        const CellIndex c{x, y};
-        if (reachable_[g.Index(c)] == 0) continue;
-        const CellIndex e = map.WorldToCell(g.CellCenter(c));
-        if (!map.IsKnown(e)) continue;
-        ++observed;
-        explored += map.IsFree(e) ? 1 : 0;
-      }
+  size_t explored = 0, observed = 0;
+  for (int y = 0; y < g.height; ++y) {
+    for (int x = 0; x < g.width; ++x) {
+      const CellIndex c{x, y};
+      if (reachable_[g.Index(c)] == 0) continue;
+      const CellIndex e = map.WorldToCell(g.CellCenter(c));
+      if (!map.IsKnown(e)) continue;
+      ++observed;
+      explored += map.IsFree(e) ? 1 : 0;
     }
-    s.explored_area_m2 = static_cast<double>(explored) * g.CellArea();
-    s.explored_fraction = reachable_area_m2_ > 0 ? s.explored_area_m2 / reachable_area_m2_ : 0.0;
-    s.observed_fraction = reachable_area_m2_ > 0
-                              ? static_cast<double>(observed) * g.CellArea() / reachable_area_m2_
-                              : 0.0;
-    // Map error: known cells the estimate classifies against the truth (an
-    // occupied estimate is right within one true cell of a true wall).
-    CellIndex lo, hi;
-    size_t classified = 0, wrong = 0;
-    if (map.Bounds(&lo, &hi)) {
-      for (int y = lo.y; y <= hi.y; ++y) {
-        for (int x = lo.x; x <= hi.x; ++x) {
-          const CellIndex e{x, y};
-          const bool occ = map.IsOccupied(e), fr = map.IsFree(e);
-          if (!occ && !fr) continue;
-          const CellIndex t = g.WorldToCell(map.CellCenter(e));
-          if (!g.Contains(t)) {
-            ++classified;
-            ++wrong;  // the estimate claims space outside the building
-            continue;
-          }
+  }
+  s->explored_area_m2 = static_cast<double>(explored) * g.CellArea();
+  s->explored_fraction = reachable_area_m2_ > 0 ? s->explored_area_m2 / reachable_area_m2_ : 0.0;
+  s->observed_fraction = reachable_area_m2_ > 0
+                             ? static_cast<double>(observed) * g.CellArea() / reachable_area_m2_
+                             : 0.0;
+  // Map error: known cells the estimate classifies against the truth (an
+  // occupied estimate is right within one true cell of a true wall).
+  CellIndex lo, hi;
+  size_t classified = 0, wrong = 0;
+  if (map.Bounds(&lo, &hi)) {
+    for (int y = lo.y; y <= hi.y; ++y) {
+      for (int x = lo.x; x <= hi.x; ++x) {
+        const CellIndex e{x, y};
+        const bool occ = map.IsOccupied(e), fr = map.IsFree(e);
+        if (!occ && !fr) continue;
+        const CellIndex t = g.WorldToCell(map.CellCenter(e));
+        if (!g.Contains(t)) {
           ++classified;
-          if (fr) {
-            wrong += truth.IsOccupied(t) ? 1 : 0;
-          } else {
-            bool near_wall = false;
-            for (int dy = -1; dy <= 1 && !near_wall; ++dy)
-              for (int dx = -1; dx <= 1 && !near_wall; ++dx) {
-                const CellIndex n{t.x + dx, t.y + dy};
-                near_wall = g.Contains(n) && truth.IsOccupied(n);
-              }
-            wrong += near_wall ? 0 : 1;
-          }
+          ++wrong;  // the estimate claims space outside the building
+          continue;
+        }
+        ++classified;
+        if (fr) {
+          wrong += truth.IsOccupied(t) ? 1 : 0;
+        } else {
+          bool near_wall = false;
+          for (int dy = -1; dy <= 1 && !near_wall; ++dy)
+            for (int dx = -1; dx <= 1 && !near_wall; ++dx) {
+              const CellIndex n{t.x + dx, t.y + dy};
+              near_wall = g.Contains(n) && truth.IsOccupied(n);
+            }
+          wrong += near_wall ? 0 : 1;
         }
       }
     }
-    s.known_cells = static_cast<int>(classified);
-    s.map_error = classified > 0 ? static_cast<double>(wrong) / classified : 0.0;
   }
+  s->known_cells = static_cast<int>(classified);
+  s->map_error = classified > 0 ? static_cast<double>(wrong) / classified : 0.0;
+}
+
+GroundTruthScore TruthScorer::Score(const Explorer& explorer, const Pose2& true_pose) const {
+  GroundTruthScore s;
+  s.reachable_area_m2 = reachable_area_m2_;
+  if (explorer.rbpf().initialized()) ScoreMap(explorer.BestMap(), &s);
   const Pose2 est = explorer.EstimatedPose();
   s.pose_error_m = (est.translation() - true_pose.translation()).norm();
   s.pose_error_rad = std::abs(NormalizeAngle(est.yaw - true_pose.yaw));

@@ -51,6 +51,9 @@ class TruthScorer {
  public:
   explicit TruthScorer(const World& world);
   GroundTruthScore Score(const Explorer& explorer, const Pose2& true_pose) const;
+  // The map part of Score for any grid (e.g. the laser graph's re-rendered
+  // map): explored and observed fractions, map error, known cells.
+  void ScoreMap(const grid::OccupancyGrid& map, GroundTruthScore* s) const;
   double reachable_area_m2() const { return reachable_area_m2_; }
 
  private:

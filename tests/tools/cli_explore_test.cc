@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -183,6 +184,47 @@ TEST(CliExplore, SensorOverridesReachTheRunAndItsSummary) {
 // nearest-frontier (which the EKF does not steer) and without the cameras'
 // fixes of the RBPF, the run is the same, and the cameras' covariances
 // grow, so their NEES against the truth falls.
+TEST(CliExplore, LaserGraphReEstimatesTheTrajectoryAndKeepsItsCounts) {
+  // Around the loop world's ring (150 m, past its start): the back end
+  // gets one keyframe per filter update, searches loop closures, and its
+  // counts add up; without the flag there is no back end and no file.
+  const std::string out = testing::ScratchDir() + "/explore_laser_graph";
+  const testing::CliResult r =
+      testing::RunCli({"explore", "--world", testing::DataPath("worlds/loop/world.yaml"),
+                       "--strategy", "nearest-frontier", "--max-distance", "150", "--particles",
+                       "10", "--threads", "1", "--laser-graph", "--out", out});
+  ASSERT_EQ(r.code, kExitOk) << r.err;
+  std::ifstream in(out + "/summary.json");
+  const nlohmann::json s = nlohmann::json::parse(in);
+  ASSERT_TRUE(s["laser_graph"].is_object()) << s.dump(2);
+  const nlohmann::json& g = s["laser_graph"];
+  EXPECT_FALSE(g.contains("error")) << g.dump();
+  // One keyframe per scan update of the best particle (plus the first).
+  EXPECT_EQ(g["keyframes"].get<int>(), s["rbpf_updates"].get<int>() + 1);
+  std::ifstream tum(out + "/trajectory_smoothed.tum");
+  int lines = 0;
+  for (std::string line; std::getline(tum, line);) lines += !line.empty() && line[0] != '#';
+  EXPECT_EQ(lines, g["keyframes"].get<int>());
+  EXPECT_GT(g["attempts"].get<int>(), 0);
+  EXPECT_EQ(g["attempts"].get<int>(),
+            g["accepted"].get<int>() + g["rejected_inconsistent"].get<int>() +
+                g["refused_score"].get<int>() + g["refused_ambiguous"].get<int>() +
+                g["refused_reciprocal"].get<int>());
+  EXPECT_TRUE(std::filesystem::exists(out + "/map_smoothed.yaml"));
+  EXPECT_GT(g["map_error"].get<double>(), 0.0);
+  EXPECT_LT(g["map_error"].get<double>(), 0.5);
+  EXPECT_GT(g["max_pose_error_before_m"].get<double>(), 0.0);
+
+  const std::string plain = testing::ScratchDir() + "/explore_no_laser_graph";
+  const testing::CliResult p = testing::RunCli(
+      {"explore", "--world", testing::DataPath("worlds/corridor/world.yaml"), "--strategy",
+       "nearest-frontier", "--max-decisions", "2", "--particles", "5", "--out", plain});
+  ASSERT_EQ(p.code, kExitOk) << p.err;
+  std::ifstream pin(plain + "/summary.json");
+  EXPECT_TRUE(nlohmann::json::parse(pin)["laser_graph"].is_null());
+  EXPECT_FALSE(std::filesystem::exists(plain + "/map_smoothed.yaml"));
+}
+
 TEST(CliExplore, RbpfFixFloorLowersTheCameraNeesOfTheSameRun) {
   const auto run = [](const std::string& floor) {
     const std::string out = testing::ScratchDir() + "/explore_floor_" + floor;

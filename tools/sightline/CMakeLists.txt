@@ -18,7 +18,7 @@ sightline_add_library(cli
     cmd_report.cc
     cmd_report_explore.cc
     report_common.cc
-  DEPS sightline::io sightline::eval sightline::sim sightline::rbpf sightline::camnet sightline::apriltag_frontend sightline::calibration sightline::smoother yaml-cpp CLI11::CLI11 nlohmann_json::nlohmann_json
+  DEPS sightline::io sightline::eval sightline::sim sightline::rbpf sightline::camnet sightline::apriltag_frontend sightline::calibration sightline::smoother sightline::laser_graph yaml-cpp CLI11::CLI11 nlohmann_json::nlohmann_json
        $<TARGET_NAME_IF_EXISTS:sightline_planning> $<TARGET_NAME_IF_EXISTS:sightline_graph_exploration>
        $<TARGET_NAME_IF_EXISTS:sightline_exploration>)
 add_executable(sightline main.cc)

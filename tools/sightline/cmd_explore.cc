@@ -9,6 +9,7 @@
 #include <limits>
 #include <nlohmann/json.hpp>
 
+#include "estimation/laser_graph/laser_graph.h"
 #include "exploration/explorer/exploration_loop.h"
 #include "frontends/io/cameras_yaml.h"
 #include "frontends/io/map_server.h"
@@ -36,6 +37,7 @@ struct ExploreArgs {
   std::string proposal = "laplace";
   std::string ekf_motion = "fix";
   std::string camera_fixes = "off";
+  bool laser_graph = false;
   exploration::ExplorerOptions options;
   exploration::LoopOptions loop;
 };
@@ -169,6 +171,65 @@ int RunExplore(ExploreArgs args) {
   }
   io::WriteCamerasYaml(records, (out / "cameras.yaml").string());
 
+  // The laser pose-graph back end over the best particle's keyframes
+  // (estimation/laser_graph): re-estimates the trajectory with the loop
+  // closures the filter missed and re-renders the map from it.
+  nlohmann::json laser_graph_json = nullptr;
+  if (args.laser_graph && explorer.rbpf().initialized()) try {
+      std::vector<laser_graph::Keyframe> keyframes;
+      size_t next_scan = 0;
+      for (const rbpf::TrajectoryNode& n :
+           explorer.rbpf().Trajectory(explorer.rbpf().BestParticleIndex())) {
+        while (next_scan < log.scans.size() && log.scans[next_scan].time_s < n.time_s - 1e-9)
+          ++next_scan;
+        if (next_scan == log.scans.size()) break;
+        if (std::abs(log.scans[next_scan].time_s - n.time_s) > 1e-9) continue;  // not a scan update
+        if (!keyframes.empty() && keyframes.back().scan == &log.scans[next_scan]) continue;
+        keyframes.push_back({n.time_s, n.pose, &log.scans[next_scan]});
+      }
+      laser_graph::LaserGraphOptions lg;
+      lg.matcher = o.rbpf.matcher;
+      lg.threads = std::max(1, o.rbpf.threads);
+      const laser_graph::LaserGraphResult g =
+          laser_graph::SmoothLaserGraph(keyframes, o.rbpf.grid, lg);
+      const grid::OccupancyGrid smoothed = laser_graph::RenderMap(keyframes, g.poses, o.rbpf.grid);
+      io::WriteMapServer(smoothed.ToOccupancyMap(), (out / "map_smoothed.yaml").string());
+      std::vector<io::StampedPose2> traj;
+      double max_error = 0.0, max_error_before = 0.0;
+      size_t t = 0;
+      for (size_t k = 0; k < keyframes.size(); ++k) {
+        traj.push_back({keyframes[k].time_s, g.poses[k]});
+        while (t + 1 < log.true_poses.size() && log.true_poses[t + 1].time_s <= keyframes[k].time_s)
+          ++t;
+        if (log.true_poses.empty()) continue;
+        const Eigen::Vector2d p = log.true_poses[t].pose_map_robot.translation();
+        max_error = std::max(max_error, (g.poses[k].translation() - p).norm());
+        max_error_before =
+            std::max(max_error_before, (keyframes[k].pose_map_robot.translation() - p).norm());
+      }
+      io::WriteTumTrajectory2d(traj, (out / "trajectory_smoothed.tum").string());
+      exploration::GroundTruthScore ms;
+      exploration::TruthScorer(world).ScoreMap(smoothed, &ms);
+      laser_graph_json = {{"keyframes", keyframes.size()},
+                          {"attempts", g.attempts},
+                          {"accepted", g.accepted},
+                          {"refused_score", g.refused_score},
+                          {"refused_ambiguous", g.refused_ambiguous},
+                          {"refused_reciprocal", g.refused_reciprocal},
+                          {"rejected_inconsistent", g.rejected_inconsistent},
+                          {"map_error", ms.map_error},
+                          {"explored_fraction", ms.explored_fraction},
+                          {"max_pose_error_m", max_error},
+                          {"max_pose_error_before_m", max_error_before},
+                          {"seconds", g.seconds},
+                          {"map", (out / "map_smoothed.yaml").string()},
+                          {"trajectory", (out / "trajectory_smoothed.tum").string()}};
+    } catch (const std::exception& e) {
+      // The run's own results stay; the back end's failure is reported.
+      laser_graph_json = {{"error", e.what()}};
+      if (error.empty()) error = std::string("laser graph: ") + e.what();
+    }
+
   const exploration::GroundTruthScore& s = result.final_score;
   double decision_s = 0.0;
   // The RBPF's honesty about its own error: at each decision the best
@@ -232,6 +293,7 @@ int RunExplore(ExploreArgs args) {
       {"unknown_free_path_m", explorer.rbpf().UnknownFreePathM()},
       {"camera_entropy", explorer.ekf().CameraMapUncertainty().entropy_nats},
       {"detection_updates", explorer.detection_outcomes()},
+      {"laser_graph", laser_graph_json},
       {"files",
        {{"map", (out / "map.yaml").string()},
         {"decisions", (out / "decisions.csv").string()},
@@ -326,6 +388,10 @@ void AddExploreCommand(CLI::App* app, CommandRunner* selected) {
                  "in time; the EKF takes them as independent)")
       ->check(FiniteNumber(0.0, true))
       ->capture_default_str();
+  ex->add_flag("--laser-graph", args->laser_graph,
+               "after the run, re-estimate the best particle's trajectory with the laser "
+               "pose-graph back end (loop closures the filter missed) and write "
+               "map_smoothed.yaml and trajectory_smoothed.tum; summary.json laser_graph");
   ex->add_option("--camera-fixes", args->camera_fixes,
                  "on: detections of mapped cameras fix the RBPF's pose (the robot pose each "
                  "detection implies, from the camera EKF); off: the laser alone localizes")
