@@ -94,12 +94,52 @@ struct SearchOutcome {
   LoopClosure closure;
 };
 
-Eigen::Matrix3d SequentialInformation(const Pose2& rel, const LaserGraphOptions& o) {
+Eigen::Matrix3d UniformInformation(const Pose2& rel, const LaserGraphOptions& o) {
   const double d = rel.translation().norm();
   const double st = o.sequential_sigma_m + o.sequential_sigma_per_m * d;
   const double sr = o.sequential_sigma_rad + o.sequential_sigma_rad_per_m * d +
                     o.sequential_sigma_rad_per_rad * std::abs(rel.yaw);
   return Eigen::Vector3d(1.0 / (st * st), 1.0 / (st * st), 1.0 / (sr * sr)).asDiagonal();
+}
+
+// The information of the sequential edge k -> k+1 from matching k+1's scan
+// against the submap of the keyframes before it (see the options).
+Eigen::Matrix3d MatchedInformation(const std::vector<Keyframe>& kf, int k,
+                                   const grid::GridOptions& grid_options,
+                                   const LaserGraphOptions& o, Pose2* matched) {
+  grid::OccupancyGrid submap(grid_options);
+  for (int m = std::max(0, k - o.sequential_submap_keyframes + 1); m <= k; ++m) {
+    const LaserScan& s = *kf[m].scan;
+    submap.IntegrateScan(s.ranges_m, s.angle_min_rad, s.angle_increment_rad, s.max_range_m,
+                         kf[m].pose_map_robot * s.pose_robot_laser());
+  }
+  const rbpf::ScanMatcher matcher(o.matcher);
+  const rbpf::PreparedScan scan = matcher.Prepare(*kf[k + 1].scan, grid_options.resolution_m);
+  const Pose2& at = kf[k + 1].pose_map_robot;
+  const Eigen::Matrix3d prior = Eigen::Vector3d(1.0 / std::pow(o.sequential_prior_sigma_m, 2),
+                                                1.0 / std::pow(o.sequential_prior_sigma_m, 2),
+                                                1.0 / std::pow(o.sequential_prior_sigma_rad, 2))
+                                    .asDiagonal();
+  Eigen::Matrix3d information = prior;
+  *matched = Between(kf[k].pose_map_robot, at);
+  if (scan.size() > 0) {
+    const rbpf::MapEstimate e =
+        matcher.MapRefine(submap, scan, at, at, prior, o.sequential_information_scale);
+    information = e.information;
+    if (e.pose.IsFinite()) *matched = Between(kf[k].pose_map_robot, e.pose);
+  }
+  // Map-frame (x, y, yaw) -> the edge's error frame (g2o: the translation
+  // error in the frame of keyframe k+1, to first order).
+  Eigen::Matrix3d cov = information.inverse();
+  if (!cov.allFinite()) cov = prior.inverse();
+  Eigen::Matrix3d j = Eigen::Matrix3d::Identity();
+  j.topLeftCorner<2, 2>() = Eigen::Rotation2Dd(at.yaw).toRotationMatrix().transpose();
+  cov = j * cov * j.transpose();
+  cov += Eigen::Vector3d(o.sequential_floor_sigma_m * o.sequential_floor_sigma_m,
+                         o.sequential_floor_sigma_m * o.sequential_floor_sigma_m,
+                         o.sequential_floor_sigma_rad * o.sequential_floor_sigma_rad)
+             .asDiagonal();
+  return cov.inverse();
 }
 
 // g2o's EdgeSE2 error of 'measurement' between a and b (factors.h).
@@ -292,12 +332,14 @@ bool LaserGraphOptions::IsValid(std::string* why) const {
     return false;
   };
   for (double v : {sequential_sigma_m, sequential_sigma_rad, loop_sigma_m, loop_sigma_rad,
+                   sequential_information_scale, sequential_prior_sigma_m,
+                   sequential_prior_sigma_rad, sequential_floor_sigma_m, sequential_floor_sigma_rad,
                    field_sigma_m, search_step_rad, attempt_spacing_m, max_sigma_m}) {
     if (!Finite(v) || v <= 0.0) return fail("noise, step and spacing options must be > 0");
   }
   for (double v : {sequential_sigma_per_m, sequential_sigma_rad_per_m, sequential_sigma_rad_per_rad,
                    min_loop_separation_m, max_loop_distance_m, search_m, search_rad, min_score,
-                   min_matched_fraction, max_loop_chi2}) {
+                   min_matched_fraction, max_loop_chi2, min_novel_chi2}) {
     if (!Finite(v) || v < 0.0) return fail("distance, score and bound options must be >= 0");
   }
   if (near_best <= 0.0 || near_best >= 1.0 || !Finite(near_best))
@@ -306,7 +348,8 @@ bool LaserGraphOptions::IsValid(std::string* why) const {
     return fail("min_score and min_matched_fraction must be <= 1");
   if (search_m > 5.0 || search_rad > 1.0)
     return fail("search_m must be <= 5 m and search_rad <= 1 rad");
-  if (submap_keyframes < 1 || search_beam_step < 1 || max_rejection_rounds < 0 || threads < 1)
+  if (submap_keyframes < 1 || sequential_submap_keyframes < 1 || search_beam_step < 1 ||
+      max_rejection_rounds < 0 || threads < 1)
     return fail("submap_keyframes, search_beam_step and threads must be >= 1");
   std::string m;
   if (!matcher.IsValid(&m)) return fail("matcher: " + m);
@@ -368,7 +411,23 @@ LaserGraphResult SmoothLaserGraph(const std::vector<Keyframe>& kf, const grid::G
   std::vector<LoopClosure> loops;
   for (const SearchOutcome& s : outcomes) {
     if (s.matched) {
-      loops.push_back(s.closure);
+      // A closure the filter's trajectory already satisfies is one it made
+      // itself: its scan matching saw j's part of the map when it matched
+      // i, and its relative pose is then better than the closure's own
+      // (a centimetre and a few milliradians of noise, which would bend a
+      // right trajectory). Such a closure holds the filter's relative pose
+      // instead: without a loop the filter missed, the solution is the
+      // filter's trajectory, and with one, these keep the loops the filter
+      // did close closed while the graph bends.
+      LoopClosure c = s.closure;
+      c.initial_chi2 = EdgeChi2(kf[c.from].pose_map_robot, kf[c.to].pose_map_robot, c.measurement,
+                                c.information);
+      c.novel = c.initial_chi2 >= o.min_novel_chi2;
+      if (!c.novel) {
+        c.measurement = Between(kf[c.from].pose_map_robot, kf[c.to].pose_map_robot);
+        ++r.agreed;
+      }
+      loops.push_back(c);
     } else if (s.ambiguous) {
       ++r.refused_ambiguous;
     } else if (s.disagreed) {
@@ -378,6 +437,18 @@ LaserGraphResult SmoothLaserGraph(const std::vector<Keyframe>& kf, const grid::G
     }
   }
 
+  // The sequential edges' information.
+  std::vector<Eigen::Matrix3d> sequential(kf.size() - 1);
+  std::vector<Pose2> sequential_measurement(kf.size() - 1);
+  ParallelFor(n - 1, o.threads, [&](int k) {
+    const Pose2 filter = Between(kf[k].pose_map_robot, kf[k + 1].pose_map_robot);
+    Pose2 matched = filter;
+    sequential[k] = o.sequential == LaserGraphOptions::Sequential::kMatched
+                        ? MatchedInformation(kf, k, grid, o, &matched)
+                        : UniformInformation(filter, o);
+    sequential_measurement[k] = o.sequential_from_matcher ? matched : filter;
+  });
+
   // Solve, drop the most inconsistent loop edge, solve again.
   std::vector<bool> active(loops.size(), true);
   for (int round = 0;; ++round) {
@@ -385,8 +456,7 @@ LaserGraphResult SmoothLaserGraph(const std::vector<Keyframe>& kf, const grid::G
     for (int k = 0; k < n; ++k) graph.AddPose2(k, kf[k].pose_map_robot);
     graph.SetConstant(0);
     for (int k = 0; k + 1 < n; ++k) {
-      const Pose2 rel = Between(kf[k].pose_map_robot, kf[k + 1].pose_map_robot);
-      graph.AddRelativePose2(k, k + 1, rel, SequentialInformation(rel, o));
+      graph.AddRelativePose2(k, k + 1, sequential_measurement[k], sequential[k]);
     }
     int edges = 0;
     for (size_t l = 0; l < loops.size(); ++l) {

@@ -20,9 +20,10 @@
 //     consecutive keyframes. It already contains every correction the
 //     filter's scan matching made against its whole map (the small loops it
 //     did close), so without loop closures the graph's solution is the
-//     filter's trajectory and the rendered map is its map. Its noise grows
-//     with the motion (options below): the filter's own spread is no guide,
-//     since it is overconfident by a factor 2-3 on those runs;
+//     filter's trajectory and the rendered map is its map. Its noise comes
+//     from matching the keyframe's scan against the few keyframes before it
+//     (options below): the filter's own spread is no guide, since it is
+//     overconfident by a factor 2-3 on those runs;
 //   * loop-closure edges: keyframe i matched against a submap rendered from
 //     the keyframes around an earlier keyframe j (at least
 //     min_loop_separation_m before i along the trajectory, within
@@ -66,8 +67,29 @@ struct Keyframe {
 };
 
 struct LaserGraphOptions {
-  // Sequential edge noise, per edge: sigma_t = sigma_m + sigma_per_m * |dt|,
+  // Sequential edge noise. kMatched (default): the information of matching
+  // keyframe k+1's scan against the submap of the sequential_submap_keyframes
+  // before it (rbpf::ScanMatcher::MapRefine's Laplace approximation, the
+  // scan's residuals counted at sequential_information_scale as the
+  // filter's proposal counts them, with a weak prior at the filter's relative
+  // pose, sequential_prior_sigma_*), plus a floor (sequential_floor_sigma_*):
+  // tight where the scan pins the motion down, loose along a featureless
+  // corridor, which is where the filter slips (Konolige et al. 2010 and
+  // Hess et al. 2016 weigh their sequential constraints by the matcher
+  // likewise). kUniform: sigma_t = sigma_m + sigma_per_m * |dt|,
   // sigma_yaw = sigma_rad + sigma_rad_per_m * |dt| + sigma_rad_per_rad * |dyaw|.
+  enum class Sequential { kMatched, kUniform };
+  Sequential sequential = Sequential::kMatched;
+  int sequential_submap_keyframes = 5;
+  // The sequential measurement: the filter's relative motion (false), or
+  // the match of k+1's scan against that submap (true; then the graph is
+  // scan-matching odometry plus loop closures, Karto-style).
+  bool sequential_from_matcher = false;
+  double sequential_information_scale = 0.1;
+  double sequential_prior_sigma_m = 0.1;
+  double sequential_prior_sigma_rad = 0.05;
+  double sequential_floor_sigma_m = 0.002;
+  double sequential_floor_sigma_rad = 0.0005;
   double sequential_sigma_m = 0.01;
   double sequential_sigma_per_m = 0.03;
   double sequential_sigma_rad = 0.002;
@@ -103,6 +125,10 @@ struct LaserGraphOptions {
   double loop_sigma_m = 0.05;
   double loop_sigma_rad = 0.01;
   double max_loop_chi2 = 11.34;  // chi-square 99 %, 3 dof
+  // A found closure is novel (a loop the filter missed) when the filter's
+  // trajectory violates it: its chi-square there at least this; the others
+  // hold the filter's own relative pose (see the .cc).
+  double min_novel_chi2 = 11.34;
   int max_rejection_rounds = 50;
 
   rbpf::ScanMatcherOptions matcher;
@@ -125,6 +151,8 @@ struct LoopClosure {
   double sigma_along_m = 0.0;
   double matched_fraction = 0.0;
   double correction_m = 0.0;  // how far the match moved keyframe i from its estimate
+  double initial_chi2 = 0.0;  // the edge's residual on the filter's trajectory
+  bool novel = false;         // else its measurement is the filter's relative pose
   double chi2 = 0.0;          // the edge's residual at the final solution
   double reciprocal_m = 0.0;  // disagreement of the two ways' relative poses
   double reciprocal_rad = 0.0;
@@ -133,11 +161,12 @@ struct LoopClosure {
 
 struct LaserGraphResult {
   std::vector<Pose2> poses;           // per keyframe, the solution
-  std::vector<LoopClosure> closures;  // matched candidates (accepted or rejected by the test)
+  std::vector<LoopClosure> closures;  // found closures (accepted or rejected by the test)
   int attempts = 0;                   // loop-closure candidates searched
   int refused_score = 0;              // refused by the matcher: score or matched fraction
   int refused_ambiguous = 0;          // refused by the matcher: not unique
   int refused_reciprocal = 0;         // the two ways disagreed
+  int agreed = 0;                     // found, and the filter's trajectory already satisfied them
   int accepted = 0;
   int rejected_inconsistent = 0;
   smoother::SmootherSummary solve;

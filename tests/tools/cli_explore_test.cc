@@ -189,10 +189,10 @@ TEST(CliExplore, LaserGraphReEstimatesTheTrajectoryAndKeepsItsCounts) {
   // gets one keyframe per filter update, searches loop closures, and its
   // counts add up; without the flag there is no back end and no file.
   const std::string out = testing::ScratchDir() + "/explore_laser_graph";
-  const testing::CliResult r =
-      testing::RunCli({"explore", "--world", testing::DataPath("worlds/loop/world.yaml"),
-                       "--strategy", "nearest-frontier", "--max-distance", "150", "--particles",
-                       "10", "--threads", "1", "--laser-graph", "--out", out});
+  const testing::CliResult r = testing::RunCli(
+      {"explore", "--world", testing::DataPath("worlds/loop/world.yaml"), "--strategy",
+       "nearest-frontier", "--max-distance", "150", "--particles", "10", "--threads", "1",
+       "--laser-graph", "--laser-graph-at", "100", "--out", out});
   ASSERT_EQ(r.code, kExitOk) << r.err;
   std::ifstream in(out + "/summary.json");
   const nlohmann::json s = nlohmann::json::parse(in);
@@ -214,6 +214,14 @@ TEST(CliExplore, LaserGraphReEstimatesTheTrajectoryAndKeepsItsCounts) {
   EXPECT_GT(g["map_error"].get<double>(), 0.0);
   EXPECT_LT(g["map_error"].get<double>(), 0.5);
   EXPECT_GT(g["max_pose_error_before_m"].get<double>(), 0.0);
+  EXPECT_LE(g["agreed"].get<int>(), g["accepted"].get<int>());
+  // The same on the first 100 m: fewer keyframes, its own files.
+  const nlohmann::json& at = s["laser_graph_at"];
+  ASSERT_TRUE(at.is_object());
+  EXPECT_EQ(at["up_to_m"].get<double>(), 100.0);
+  EXPECT_LT(at["keyframes"].get<int>(), g["keyframes"].get<int>());
+  EXPECT_GT(at["keyframes"].get<int>(), 100);
+  EXPECT_TRUE(std::filesystem::exists(out + "/map_smoothed_at.yaml"));
 
   const std::string plain = testing::ScratchDir() + "/explore_no_laser_graph";
   const testing::CliResult p = testing::RunCli(

@@ -15,3 +15,8 @@ add_executable(bench_planning bench_planning.cc)
 target_link_libraries(bench_planning PRIVATE sightline::planning sightline::sim sightline::io
                       benchmark::benchmark)
 target_compile_definitions(bench_planning PRIVATE SIGHTLINE_DATA_DIR="${SIGHTLINE_DATA_DIR}")
+# Offline evaluation of the laser pose-graph back end on finished explore
+# runs (not a Google Benchmark; see the file comment).
+add_executable(laser_graph_replay laser_graph_replay.cc)
+target_link_libraries(laser_graph_replay PRIVATE sightline::laser_graph sightline::exploration
+                      sightline::io nlohmann_json::nlohmann_json)

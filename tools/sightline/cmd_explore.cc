@@ -1,6 +1,7 @@
 // sightline explore: the online exploration loop in simulation (issue #6):
 // simulator -> RBPF + camera EKF -> strategy -> path -> simulator, through the
 // same Explorer API a robot driver uses (exploration/explorer/explorer.h).
+#include <algorithm>
 #include <cmath>
 #include <csignal>
 #include <filesystem>
@@ -38,6 +39,7 @@ struct ExploreArgs {
   std::string ekf_motion = "fix";
   std::string camera_fixes = "off";
   bool laser_graph = false;
+  double laser_graph_at_m = 0.0;  // > 0: also the back end on the run up to this distance
   exploration::ExplorerOptions options;
   exploration::LoopOptions loop;
 };
@@ -47,6 +49,84 @@ std::string Csv(const std::string& s) {
   std::string q = "\"";
   for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
   return q + "\"";
+}
+
+// The laser pose-graph back end (estimation/laser_graph) over the best
+// particle's keyframes up to the time the robot had travelled 'up_to_m':
+// re-estimates the trajectory with the loop closures the filter missed and
+// re-renders the map from it. Writes map<suffix>.yaml and
+// trajectory<suffix>.tum; returns summary.json's laser_graph block. (The
+// cameras stay the EKF's: re-estimating them in batch given this trajectory,
+// the run-log smoother with it as the motion input, was tried and was worse,
+// 0.14 m median against the EKF's 0.035 m on nearest-frontier seed 25.)
+nlohmann::json BackEnd(const World& world, const RunLog& log, const exploration::Explorer& explorer,
+                       const exploration::ExplorerOptions& o, const std::filesystem::path& out,
+                       const std::string& suffix, double up_to_m) {
+  // The time the robot reached 'up_to_m' along its true path.
+  double until_s = std::numeric_limits<double>::infinity();
+  double along = 0.0;
+  for (size_t i = 1; i < log.true_poses.size() && std::isfinite(up_to_m); ++i) {
+    along += (log.true_poses[i].pose_map_robot.translation() -
+              log.true_poses[i - 1].pose_map_robot.translation())
+                 .norm();
+    if (along >= up_to_m) {
+      until_s = log.true_poses[i].time_s;
+      break;
+    }
+  }
+  std::vector<laser_graph::Keyframe> keyframes;
+  size_t next_scan = 0;
+  for (const rbpf::TrajectoryNode& n :
+       explorer.rbpf().Trajectory(explorer.rbpf().BestParticleIndex())) {
+    if (n.time_s > until_s) break;
+    while (next_scan < log.scans.size() && log.scans[next_scan].time_s < n.time_s - 1e-9)
+      ++next_scan;
+    if (next_scan == log.scans.size()) break;
+    if (std::abs(log.scans[next_scan].time_s - n.time_s) > 1e-9) continue;  // not a scan update
+    if (!keyframes.empty() && keyframes.back().scan == &log.scans[next_scan]) continue;
+    keyframes.push_back({n.time_s, n.pose, &log.scans[next_scan]});
+  }
+  laser_graph::LaserGraphOptions lg;
+  lg.matcher = o.rbpf.matcher;
+  lg.threads = std::max(1, o.rbpf.threads);
+  const laser_graph::LaserGraphResult g = laser_graph::SmoothLaserGraph(keyframes, o.rbpf.grid, lg);
+  const grid::OccupancyGrid smoothed = laser_graph::RenderMap(keyframes, g.poses, o.rbpf.grid);
+  const std::string map_file = (out / ("map" + suffix + ".yaml")).string();
+  const std::string trajectory_file = (out / ("trajectory" + suffix + ".tum")).string();
+  io::WriteMapServer(smoothed.ToOccupancyMap(), map_file);
+  std::vector<io::StampedPose2> traj;
+  double max_error = 0.0, max_error_before = 0.0;
+  size_t t = 0;
+  for (size_t k = 0; k < keyframes.size(); ++k) {
+    traj.push_back({keyframes[k].time_s, g.poses[k]});
+    while (t + 1 < log.true_poses.size() && log.true_poses[t + 1].time_s <= keyframes[k].time_s)
+      ++t;
+    if (log.true_poses.empty()) continue;
+    const Eigen::Vector2d p = log.true_poses[t].pose_map_robot.translation();
+    max_error = std::max(max_error, (g.poses[k].translation() - p).norm());
+    max_error_before =
+        std::max(max_error_before, (keyframes[k].pose_map_robot.translation() - p).norm());
+  }
+  io::WriteTumTrajectory2d(traj, trajectory_file);
+  exploration::GroundTruthScore ms;
+  exploration::TruthScorer(world).ScoreMap(smoothed, &ms);
+
+  return {{"up_to_m", std::isfinite(up_to_m) ? nlohmann::json(up_to_m) : nlohmann::json(nullptr)},
+          {"keyframes", keyframes.size()},
+          {"attempts", g.attempts},
+          {"accepted", g.accepted},
+          {"agreed", g.agreed},
+          {"refused_score", g.refused_score},
+          {"refused_ambiguous", g.refused_ambiguous},
+          {"refused_reciprocal", g.refused_reciprocal},
+          {"rejected_inconsistent", g.rejected_inconsistent},
+          {"map_error", ms.map_error},
+          {"explored_fraction", ms.explored_fraction},
+          {"max_pose_error_m", max_error},
+          {"max_pose_error_before_m", max_error_before},
+          {"seconds", g.seconds},
+          {"map", map_file},
+          {"trajectory", trajectory_file}};
 }
 
 int RunExplore(ExploreArgs args) {
@@ -171,64 +251,23 @@ int RunExplore(ExploreArgs args) {
   }
   io::WriteCamerasYaml(records, (out / "cameras.yaml").string());
 
-  // The laser pose-graph back end over the best particle's keyframes
-  // (estimation/laser_graph): re-estimates the trajectory with the loop
-  // closures the filter missed and re-renders the map from it.
-  nlohmann::json laser_graph_json = nullptr;
-  if (args.laser_graph && explorer.rbpf().initialized()) try {
-      std::vector<laser_graph::Keyframe> keyframes;
-      size_t next_scan = 0;
-      for (const rbpf::TrajectoryNode& n :
-           explorer.rbpf().Trajectory(explorer.rbpf().BestParticleIndex())) {
-        while (next_scan < log.scans.size() && log.scans[next_scan].time_s < n.time_s - 1e-9)
-          ++next_scan;
-        if (next_scan == log.scans.size()) break;
-        if (std::abs(log.scans[next_scan].time_s - n.time_s) > 1e-9) continue;  // not a scan update
-        if (!keyframes.empty() && keyframes.back().scan == &log.scans[next_scan]) continue;
-        keyframes.push_back({n.time_s, n.pose, &log.scans[next_scan]});
+  // The laser pose-graph back end (BackEnd above), at the end and, if
+  // asked, on the run up to a given distance.
+  nlohmann::json laser_graph_json = nullptr, laser_graph_at_json = nullptr;
+  if (args.laser_graph && explorer.rbpf().initialized()) {
+    try {
+      laser_graph_json = BackEnd(world, log, explorer, o, out, "_smoothed",
+                                 std::numeric_limits<double>::infinity());
+      if (args.laser_graph_at_m > 0.0) {
+        laser_graph_at_json =
+            BackEnd(world, log, explorer, o, out, "_smoothed_at", args.laser_graph_at_m);
       }
-      laser_graph::LaserGraphOptions lg;
-      lg.matcher = o.rbpf.matcher;
-      lg.threads = std::max(1, o.rbpf.threads);
-      const laser_graph::LaserGraphResult g =
-          laser_graph::SmoothLaserGraph(keyframes, o.rbpf.grid, lg);
-      const grid::OccupancyGrid smoothed = laser_graph::RenderMap(keyframes, g.poses, o.rbpf.grid);
-      io::WriteMapServer(smoothed.ToOccupancyMap(), (out / "map_smoothed.yaml").string());
-      std::vector<io::StampedPose2> traj;
-      double max_error = 0.0, max_error_before = 0.0;
-      size_t t = 0;
-      for (size_t k = 0; k < keyframes.size(); ++k) {
-        traj.push_back({keyframes[k].time_s, g.poses[k]});
-        while (t + 1 < log.true_poses.size() && log.true_poses[t + 1].time_s <= keyframes[k].time_s)
-          ++t;
-        if (log.true_poses.empty()) continue;
-        const Eigen::Vector2d p = log.true_poses[t].pose_map_robot.translation();
-        max_error = std::max(max_error, (g.poses[k].translation() - p).norm());
-        max_error_before =
-            std::max(max_error_before, (keyframes[k].pose_map_robot.translation() - p).norm());
-      }
-      io::WriteTumTrajectory2d(traj, (out / "trajectory_smoothed.tum").string());
-      exploration::GroundTruthScore ms;
-      exploration::TruthScorer(world).ScoreMap(smoothed, &ms);
-      laser_graph_json = {{"keyframes", keyframes.size()},
-                          {"attempts", g.attempts},
-                          {"accepted", g.accepted},
-                          {"refused_score", g.refused_score},
-                          {"refused_ambiguous", g.refused_ambiguous},
-                          {"refused_reciprocal", g.refused_reciprocal},
-                          {"rejected_inconsistent", g.rejected_inconsistent},
-                          {"map_error", ms.map_error},
-                          {"explored_fraction", ms.explored_fraction},
-                          {"max_pose_error_m", max_error},
-                          {"max_pose_error_before_m", max_error_before},
-                          {"seconds", g.seconds},
-                          {"map", (out / "map_smoothed.yaml").string()},
-                          {"trajectory", (out / "trajectory_smoothed.tum").string()}};
     } catch (const std::exception& e) {
       // The run's own results stay; the back end's failure is reported.
       laser_graph_json = {{"error", e.what()}};
       if (error.empty()) error = std::string("laser graph: ") + e.what();
     }
+  }
 
   const exploration::GroundTruthScore& s = result.final_score;
   double decision_s = 0.0;
@@ -294,6 +333,7 @@ int RunExplore(ExploreArgs args) {
       {"camera_entropy", explorer.ekf().CameraMapUncertainty().entropy_nats},
       {"detection_updates", explorer.detection_outcomes()},
       {"laser_graph", laser_graph_json},
+      {"laser_graph_at", laser_graph_at_json},
       {"files",
        {{"map", (out / "map.yaml").string()},
         {"decisions", (out / "decisions.csv").string()},
@@ -392,6 +432,11 @@ void AddExploreCommand(CLI::App* app, CommandRunner* selected) {
                "after the run, re-estimate the best particle's trajectory with the laser "
                "pose-graph back end (loop closures the filter missed) and write "
                "map_smoothed.yaml and trajectory_smoothed.tum; summary.json laser_graph");
+  ex->add_option("--laser-graph-at", args->laser_graph_at_m,
+                 "with --laser-graph: also run the back end on the run up to this distance "
+                 "(m; for comparisons at equal distance): *_smoothed_at files, summary.json "
+                 "laser_graph_at")
+      ->check(FiniteNumber(0.0, true));
   ex->add_option("--camera-fixes", args->camera_fixes,
                  "on: detections of mapped cameras fix the RBPF's pose (the robot pose each "
                  "detection implies, from the camera EKF); off: the laser alone localizes")

@@ -1,0 +1,256 @@
+// Offline evaluation of the laser pose-graph back end (estimation/laser_graph)
+// on finished `sightline explore` runs, without running them again.
+//
+//   laser_graph_replay --world W [--up-to-m D] RUN_DIR...
+//
+// A run directory holds trajectory_true.tum (the truth at every control
+// step) and trajectory_estimated.tum (the best particle's trajectory at its
+// filter updates), but not the scans. They are simulated again at the true
+// pose of each filter update with the world's laser (a fresh noise stream
+// seeded by the run's seed, so the scans are not the run's own but have the
+// same geometry; the 'before' figures are computed from these scans too, so
+// before and after compare like with like, and the run's own map error from
+// summary.json is printed next to them). With --up-to-m, only the part of the
+// run up to that true distance is used (the final best particle's ancestry
+// there, which is a little better than what the filter believed at the time).
+// Prints one JSON object per run.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <limits>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "estimation/geometry/error.h"
+#include "estimation/geometry/random.h"
+#include "estimation/laser_graph/laser_graph.h"
+#include "estimation/rbpf/rbpf.h"
+#include "exploration/explorer/exploration_loop.h"
+#include "frontends/io/tum.h"
+#include "frontends/io/world_file.h"
+
+namespace sl = sightline;
+
+namespace {
+
+sl::LaserScan ScanAt(const sl::World& world, const sl::Pose2& pose, double time_s, sl::Rng* rng) {
+  const sl::LaserSpec& laser = world.laser;
+  sl::LaserScan scan;
+  scan.time_s = time_s;
+  scan.angle_min_rad = laser.angle_min_rad();
+  scan.angle_increment_rad = laser.angle_increment_rad();
+  scan.max_range_m = laser.max_range_m;
+  scan.accuracy_m = laser.range_noise_stddev_m;
+  scan.pose_odom_robot = pose;
+  scan.pose_odom_laser = pose * laser.pose_robot_laser;
+  const sl::Pose2 pose_map_laser = pose * laser.pose_robot_laser;
+  const double max_return = std::nextafter(laser.max_range_m, 0.0);
+  scan.ranges_m.resize(static_cast<size_t>(laser.beams));
+  for (size_t i = 0; i < scan.ranges_m.size(); ++i) {
+    const double range =
+        world.map.CastRay(pose_map_laser.translation(), pose_map_laser.yaw + scan.BeamAngle(i),
+                          laser.max_range_m, /*unknown_blocks=*/true);
+    const double noise = rng->Gaussian(0.0, laser.range_noise_stddev_m);
+    scan.ranges_m[i] =
+        range >= laser.max_range_m ? laser.max_range_m : std::clamp(range + noise, 0.0, max_return);
+  }
+  return scan;
+}
+
+double Median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+// RMS position error after the best rigid alignment (2D Kabsch).
+double AlignedRms(const std::vector<sl::Pose2>& a, const std::vector<sl::Pose2>& truth) {
+  if (a.empty()) return 0.0;
+  Eigen::Vector2d ma = Eigen::Vector2d::Zero(), mt = Eigen::Vector2d::Zero();
+  for (size_t k = 0; k < a.size(); ++k) {
+    ma += a[k].translation();
+    mt += truth[k].translation();
+  }
+  ma /= a.size();
+  mt /= a.size();
+  Eigen::Matrix2d h = Eigen::Matrix2d::Zero();
+  for (size_t k = 0; k < a.size(); ++k)
+    h += (a[k].translation() - ma) * (truth[k].translation() - mt).transpose();
+  const double th = std::atan2(h(0, 1) - h(1, 0), h(0, 0) + h(1, 1));
+  const Eigen::Matrix2d r = Eigen::Rotation2Dd(th).toRotationMatrix();
+  double sum = 0.0;
+  for (size_t k = 0; k < a.size(); ++k)
+    sum += (r * (a[k].translation() - ma) + mt - truth[k].translation()).squaredNorm();
+  return std::sqrt(sum / a.size());
+}
+
+double Rms(const std::vector<sl::Pose2>& a, const std::vector<sl::Pose2>& truth) {
+  double sum = 0.0;
+  for (size_t k = 0; k < a.size(); ++k)
+    sum += (a[k].translation() - truth[k].translation()).squaredNorm();
+  return a.empty() ? 0.0 : std::sqrt(sum / a.size());
+}
+
+double MaxError(const std::vector<sl::Pose2>& a, const std::vector<sl::Pose2>& truth) {
+  double m = 0.0;
+  for (size_t k = 0; k < a.size(); ++k)
+    m = std::max(m, (a[k].translation() - truth[k].translation()).norm());
+  return m;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string world_file;
+  double up_to_m = std::numeric_limits<double>::infinity();
+  double sequential_scale = 1.0;  // multiplies the sequential edges' sigmas
+  bool from_matcher = false, uniform = false;
+  double info_scale = 0.0, loop_sigma_rad = 0.0, loop_sigma_m = 0.0,
+         novel_chi2 = 0.0;  // 0: default
+  std::vector<std::string> runs;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--world" && i + 1 < argc) {
+      world_file = argv[++i];
+    } else if (a == "--sequential-scale" && i + 1 < argc) {
+      sequential_scale = std::stod(argv[++i]);
+    } else if (a == "--info-scale" && i + 1 < argc) {
+      info_scale = std::stod(argv[++i]);
+    } else if (a == "--loop-sigma-m" && i + 1 < argc) {
+      loop_sigma_m = std::stod(argv[++i]);
+    } else if (a == "--uniform") {
+      uniform = true;
+    } else if (a == "--sequential-from-matcher") {
+      from_matcher = true;
+    } else if (a == "--novel-chi2" && i + 1 < argc) {
+      novel_chi2 = std::stod(argv[++i]);
+    } else if (a == "--loop-sigma-rad" && i + 1 < argc) {
+      loop_sigma_rad = std::stod(argv[++i]);
+    } else if (a == "--up-to-m" && i + 1 < argc) {
+      up_to_m = std::stod(argv[++i]);
+    } else {
+      runs.push_back(a);
+    }
+  }
+  if (world_file.empty() || runs.empty()) {
+    std::cerr << "usage: laser_graph_replay --world W [--up-to-m D] RUN_DIR...\n";
+    return 2;
+  }
+  try {
+    const sl::World world = sl::io::ReadWorldFile(world_file);
+    const sl::exploration::TruthScorer scorer(world);
+    const sl::rbpf::RbpfOptions rbpf;  // the grid and matcher explore uses
+    for (const std::string& dir : runs) {
+      std::ifstream sin(dir + "/summary.json");
+      if (!sin) {
+        std::cerr << "laser_graph_replay: " << dir
+                  << ": no summary.json (an unfinished run?), skipped\n";
+        continue;
+      }
+      const nlohmann::json summary = nlohmann::json::parse(sin);
+      const std::vector<sl::io::StampedPose2> truth =
+          sl::io::ReadTumTrajectory2d(dir + "/trajectory_true.tum");
+      const std::vector<sl::io::StampedPose2> est =
+          sl::io::ReadTumTrajectory2d(dir + "/trajectory_estimated.tum");
+      // Truth by time (control steps), and the true distance at each.
+      std::map<double, std::pair<sl::Pose2, double>> by_time;
+      double along = 0.0;
+      for (size_t i = 0; i < truth.size(); ++i) {
+        if (i > 0) along += (truth[i].pose.translation() - truth[i - 1].pose.translation()).norm();
+        by_time[truth[i].time_s] = {truth[i].pose, along};
+      }
+      sl::Rng rng(1000003u * summary["seed"].get<uint64_t>() + 17u);
+      std::vector<sl::LaserScan> scans;
+      std::vector<sl::Pose2> poses, true_poses;
+      std::vector<double> times;
+      for (const sl::io::StampedPose2& p : est) {
+        auto it = by_time.lower_bound(p.time_s - 1e-6);
+        if (it == by_time.end() || std::abs(it->first - p.time_s) > 1e-6) continue;
+        if (it->second.second > up_to_m) break;
+        scans.push_back(ScanAt(world, it->second.first, p.time_s, &rng));
+        poses.push_back(p.pose);
+        true_poses.push_back(it->second.first);
+        times.push_back(p.time_s);
+      }
+      std::vector<sl::laser_graph::Keyframe> kf;
+      for (size_t k = 0; k < scans.size(); ++k) kf.push_back({times[k], poses[k], &scans[k]});
+      sl::laser_graph::LaserGraphOptions lg;
+      lg.matcher = rbpf.matcher;
+      lg.threads = 1;
+      if (info_scale > 0) lg.sequential_information_scale = info_scale;
+      if (loop_sigma_rad > 0) lg.loop_sigma_rad = loop_sigma_rad;
+      if (loop_sigma_m > 0) lg.loop_sigma_m = loop_sigma_m;
+      if (novel_chi2 > 0) lg.min_novel_chi2 = novel_chi2;
+      lg.sequential_from_matcher = from_matcher;
+      if (uniform) lg.sequential = sl::laser_graph::LaserGraphOptions::Sequential::kUniform;
+      lg.sequential_sigma_m *= sequential_scale;
+      lg.sequential_sigma_per_m *= sequential_scale;
+      lg.sequential_sigma_rad *= sequential_scale;
+      lg.sequential_sigma_rad_per_m *= sequential_scale;
+      lg.sequential_sigma_rad_per_rad *= sequential_scale;
+      const sl::laser_graph::LaserGraphResult g =
+          sl::laser_graph::SmoothLaserGraph(kf, rbpf.grid, lg);
+      // Accepted novel closures that are wrong by the truth (more than 10 cm or
+      // 0.02 rad off the true relative pose).
+      int wrong = 0;
+      double worst = 0.0;
+      std::vector<double> errs, yaws;
+      for (const sl::laser_graph::LoopClosure& c : g.closures) {
+        if (!c.accepted || !c.novel) continue;
+        const sl::Pose2 t = sl::Between(true_poses[c.from], true_poses[c.to]);
+        const sl::Pose2 d = sl::Between(t, c.measurement);
+        worst = std::max(worst, d.translation().norm());
+        errs.push_back(d.translation().norm());
+        yaws.push_back(std::abs(d.yaw));
+        wrong += d.translation().norm() > 0.1 || std::abs(d.yaw) > 0.02 ? 1 : 0;
+      }
+      sl::exploration::GroundTruthScore before, after;
+      scorer.ScoreMap(sl::laser_graph::RenderMap(kf, poses, rbpf.grid), &before);
+      scorer.ScoreMap(sl::laser_graph::RenderMap(kf, g.poses, rbpf.grid), &after);
+      const nlohmann::json out{
+          {"run", dir},
+          {"strategy", summary["strategy"]},
+          {"seed", summary["seed"]},
+          {"distance_m", summary["distance_m"]},
+          {"up_to_m", std::isfinite(up_to_m) ? nlohmann::json(up_to_m) : nlohmann::json(nullptr)},
+          {"keyframes", kf.size()},
+          {"run_map_error", summary["map_error"]},
+          {"map_error_before", before.map_error},
+          {"map_error_after", after.map_error},
+          {"explored_before", before.explored_fraction},
+          {"explored_after", after.explored_fraction},
+          {"max_pose_error_before_m", MaxError(poses, true_poses)},
+          {"max_pose_error_after_m", MaxError(g.poses, true_poses)},
+          {"rms_before_m", Rms(poses, true_poses)},
+          {"rms_after_m", Rms(g.poses, true_poses)},
+          {"aligned_rms_before_m", AlignedRms(poses, true_poses)},
+          {"aligned_rms_after_m", AlignedRms(g.poses, true_poses)},
+          {"attempts", g.attempts},
+          {"accepted", g.accepted},
+          {"agreed", g.agreed},
+          {"refused_score", g.refused_score},
+          {"refused_ambiguous", g.refused_ambiguous},
+          {"refused_reciprocal", g.refused_reciprocal},
+          {"rejected_inconsistent", g.rejected_inconsistent},
+          {"wrong_accepted", wrong},
+          {"median_accepted_error_m", Median(errs)},
+          {"median_accepted_error_rad", Median(yaws)},
+          {"worst_accepted_error_m", worst},
+          {"seconds", g.seconds},
+          {"solve",
+           {{"termination", g.solve.termination},
+            {"iterations", g.solve.iterations},
+            {"initial_cost", g.solve.initial_cost},
+            {"final_cost", g.solve.final_cost}}}};
+      std::cout << out.dump() << std::endl;
+    }
+  } catch (const std::exception& e) {
+    std::cerr << "laser_graph_replay: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}
