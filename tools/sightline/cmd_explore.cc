@@ -9,6 +9,7 @@
 #include <iostream>
 #include <limits>
 #include <nlohmann/json.hpp>
+#include <thread>
 
 #include "estimation/laser_graph/laser_graph.h"
 #include "exploration/explorer/exploration_loop.h"
@@ -88,7 +89,9 @@ nlohmann::json BackEnd(const World& world, const RunLog& log, const exploration:
   }
   laser_graph::LaserGraphOptions lg;
   lg.matcher = o.rbpf.matcher;
-  lg.threads = std::max(1, o.rbpf.threads);
+  lg.threads = o.rbpf.threads > 0
+                   ? o.rbpf.threads
+                   : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
   const laser_graph::LaserGraphResult g = laser_graph::SmoothLaserGraph(keyframes, o.rbpf.grid, lg);
   const grid::OccupancyGrid smoothed = laser_graph::RenderMap(keyframes, g.poses, o.rbpf.grid);
   const std::string map_file = (out / ("map" + suffix + ".yaml")).string();
