@@ -40,8 +40,7 @@ struct Field {
   }
 };
 
-Field BuildField(const grid::OccupancyGrid& map, double sigma_m, double pad_m,
-                 double free_penalty) {
+Field BuildField(const grid::OccupancyGrid& map, double sigma_m, double pad_m) {
   Field f;
   f.resolution = map.resolution_m();
   CellIndex lo, hi;
@@ -72,14 +71,9 @@ Field BuildField(const grid::OccupancyGrid& map, double sigma_m, double pad_m,
       }
     }
   }
-  // A beam ending in space the submap saw free contradicts it: a wrong
-  // alignment puts many beams there, the right one almost none.
-  for (int y = 0; y < f.height; ++y)
-    for (int x = 0; x < f.width; ++x) {
-      float& cell = f.v[static_cast<size_t>(y) * f.width + x];
-      if (cell < 0.01f && map.IsFree({x + f.lo.x, y + f.lo.y}))
-        cell = static_cast<float>(-free_penalty);
-    }
+  // (Scoring beams that end in space the submap saw free was tried too: on
+  // the hospital drive it changed no match, the submaps' walls being
+  // partly cleared by grazing beams.)
   return f;
 }
 
@@ -169,7 +163,7 @@ SearchOutcome SearchOne(const std::vector<Keyframe>& kf, const std::vector<doubl
     submap.IntegrateScan(s.ranges_m, s.angle_min_rad, s.angle_increment_rad, s.max_range_m,
                          kf[k].pose_map_robot * s.pose_robot_laser());
   }
-  const Field field = BuildField(submap, o.field_sigma_m, o.search_m + 1.0, 0.0);
+  const Field field = BuildField(submap, o.field_sigma_m, o.search_m + 1.0);
   if (field.width == 0) return out;
 
   const rbpf::ScanMatcher matcher(o.matcher);
@@ -189,7 +183,7 @@ SearchOutcome SearchOne(const std::vector<Keyframe>& kf, const std::vector<doubl
   const int nt = static_cast<int>(std::round(o.search_m / res));
   const int side = 2 * nt + 1;
   const int ny = static_cast<int>(std::round(o.search_rad / o.search_step_rad));
-  const float penalty = static_cast<float>(-o.free_penalty);
+  const float penalty = static_cast<float>(-o.through_wall_penalty);
   std::vector<float> best(static_cast<size_t>(side) * side,
                           -std::numeric_limits<float>::infinity());
   std::vector<int> best_yaw(best.size(), 0);

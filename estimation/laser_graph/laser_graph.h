@@ -29,10 +29,10 @@
 //     min_loop_separation_m before i along the trajectory, within
 //     max_loop_distance_m of it by the current estimate). The search is
 //     exhaustive over +-search_m, +-search_rad on a likelihood field of the
-//     submap (a beam ending in space the submap saw free scores
-//     -free_penalty), so a loop the filter missed by most of a metre is found;
-//     the result is polished by the point-to-line matcher
-//     (rbpf::ScanMatcher::MapRefine).
+//     submap's walls (a beam that passed through a submap wall to reach its
+//     end point, GMapping's rule, scores -through_wall_penalty), so a loop
+//     the filter missed by most of a metre is found; the result is polished
+//     by the point-to-line matcher (rbpf::ScanMatcher::MapRefine).
 // A match becomes an edge only if it is good and unique: enough of the scan
 // on the submap's walls (min_score, min_matched_fraction), and the offsets
 // that fit nearly as well as the best (near_best of its score) all within a
@@ -40,7 +40,15 @@
 // set, from the search's own cost surface as in Olson 2009, Sec. IV-C, is
 // also the edge's translation uncertainty, plus loop_sigma_m). A corridor
 // seen without features fits all along itself and is refused: that is
-// exactly the match that slipped in the filter. The graph is then solved
+// exactly the match that slipped in the filter. A match must also agree with
+// the reciprocal one, the earlier keyframe's scan in the submap around the
+// later (max_reciprocal_*): a scan that sees what its submap does not contain
+// (a 180 deg laser facing the other way, the room behind a wall) fits at some
+// offset one way and at another the other way. A closure the filter's
+// trajectory already satisfies (chi-square < min_novel_chi2) is a loop the
+// filter closed itself; it holds the filter's relative pose, which is better
+// than its own measurement, so only the loops the filter missed bend the
+// graph, and the ones it closed stay closed. The graph is then solved
 // (Ceres, SuiteSparse), each loop edge's residual tested against the
 // chi-square bound, the worst outlier removed and the graph solved again
 // until every remaining loop edge is consistent with the rest (iterative
@@ -108,8 +116,8 @@ struct LaserGraphOptions {
   double search_step_rad = 0.01;
   int search_beam_step = 3;
   double field_sigma_m = 0.1;  // likelihood field exp(-d^2 / 2 sigma^2) of the submap's walls
-  double free_penalty = 0.5;   // field value of known-free cells away from walls
-  double min_score = 0.55;     // mean field value over the scan's used beams
+  double through_wall_penalty = 0.5;  // score of a beam through a submap wall
+  double min_score = 0.55;            // mean field value over the scan's used beams
   // The match's uncertainty: the spread of the offsets scoring at least
   // near_best of the peak; refused when it is wider than max_sigma_m in any
   // direction (the scan fits along a line or in several places).
