@@ -373,17 +373,18 @@ void Simulator::EmitSensors() {
   }
 }
 
-LaserScan Simulator::SimulateScan() {
-  const LaserSpec& laser = world_.laser;
+LaserScan SimulateScanAt(const World& world, const Pose2& pose_map_robot,
+                         const Pose2& pose_odom_robot, double time_s, Rng* rng) {
+  const LaserSpec& laser = world.laser;
   LaserScan scan;
-  scan.time_s = time_s_;
+  scan.time_s = time_s;
   scan.angle_min_rad = laser.angle_min_rad();
   scan.angle_increment_rad = laser.angle_increment_rad();
   scan.max_range_m = laser.max_range_m;
   scan.accuracy_m = laser.range_noise_stddev_m;
-  scan.pose_odom_robot = pose_odom_robot_;
-  scan.pose_odom_laser = pose_odom_robot_ * laser.pose_robot_laser;
-  const Pose2 pose_map_laser = pose_map_robot_ * laser.pose_robot_laser;
+  scan.pose_odom_robot = pose_odom_robot;
+  scan.pose_odom_laser = pose_odom_robot * laser.pose_robot_laser;
+  const Pose2 pose_map_laser = pose_map_robot * laser.pose_robot_laser;
   // A return never reads as "no return" because of noise, nor as negative.
   const double max_return = std::nextafter(laser.max_range_m, 0.0);
   scan.ranges_m.resize(static_cast<size_t>(laser.beams));
@@ -391,13 +392,17 @@ LaserScan Simulator::SimulateScan() {
     // Unknown cells of the world map (a floor plan's grey: solid building or
     // outside) stop the beam like walls, so the robot never maps outside.
     const double range =
-        world_.map.CastRay(pose_map_laser.translation(), pose_map_laser.yaw + scan.BeamAngle(i),
-                           laser.max_range_m, /*unknown_blocks=*/true);
-    const double noise = laser_rng_.Gaussian(0.0, laser.range_noise_stddev_m);
+        world.map.CastRay(pose_map_laser.translation(), pose_map_laser.yaw + scan.BeamAngle(i),
+                          laser.max_range_m, /*unknown_blocks=*/true);
+    const double noise = rng->Gaussian(0.0, laser.range_noise_stddev_m);
     scan.ranges_m[i] =
         range >= laser.max_range_m ? laser.max_range_m : std::clamp(range + noise, 0.0, max_return);
   }
   return scan;
+}
+
+LaserScan Simulator::SimulateScan() {
+  return SimulateScanAt(world_, pose_map_robot_, pose_odom_robot_, time_s_, &laser_rng_);
 }
 
 std::vector<TargetDetection> Simulator::SimulateDetections() {

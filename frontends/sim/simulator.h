@@ -28,6 +28,12 @@ struct SimulatorOptions {
   bool IsValid(std::string* why) const;
 };
 
+// One laser scan of 'world' from the true pose 'pose_map_robot' (odometry
+// pose 'pose_odom_robot' recorded in it), with range noise from 'rng':
+// what Simulator::SimulateScan takes, for drivers that replay a trajectory.
+LaserScan SimulateScanAt(const World& world, const Pose2& pose_map_robot,
+                         const Pose2& pose_odom_robot, double time_s, Rng* rng);
+
 class Simulator {
  public:
   // Throws InputError when the world is unusable (empty map, start pose not

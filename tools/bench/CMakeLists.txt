@@ -19,4 +19,4 @@ target_compile_definitions(bench_planning PRIVATE SIGHTLINE_DATA_DIR="${SIGHTLIN
 # runs (not a Google Benchmark; see the file comment).
 add_executable(laser_graph_replay laser_graph_replay.cc)
 target_link_libraries(laser_graph_replay PRIVATE sightline::laser_graph sightline::exploration
-                      sightline::io nlohmann_json::nlohmann_json)
+                      sightline::sim sightline::io nlohmann_json::nlohmann_json)

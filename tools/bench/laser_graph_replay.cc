@@ -32,34 +32,11 @@
 #include "exploration/explorer/exploration_loop.h"
 #include "frontends/io/tum.h"
 #include "frontends/io/world_file.h"
+#include "frontends/sim/simulator.h"
 
 namespace sl = sightline;
 
 namespace {
-
-sl::LaserScan ScanAt(const sl::World& world, const sl::Pose2& pose, double time_s, sl::Rng* rng) {
-  const sl::LaserSpec& laser = world.laser;
-  sl::LaserScan scan;
-  scan.time_s = time_s;
-  scan.angle_min_rad = laser.angle_min_rad();
-  scan.angle_increment_rad = laser.angle_increment_rad();
-  scan.max_range_m = laser.max_range_m;
-  scan.accuracy_m = laser.range_noise_stddev_m;
-  scan.pose_odom_robot = pose;
-  scan.pose_odom_laser = pose * laser.pose_robot_laser;
-  const sl::Pose2 pose_map_laser = pose * laser.pose_robot_laser;
-  const double max_return = std::nextafter(laser.max_range_m, 0.0);
-  scan.ranges_m.resize(static_cast<size_t>(laser.beams));
-  for (size_t i = 0; i < scan.ranges_m.size(); ++i) {
-    const double range =
-        world.map.CastRay(pose_map_laser.translation(), pose_map_laser.yaw + scan.BeamAngle(i),
-                          laser.max_range_m, /*unknown_blocks=*/true);
-    const double noise = rng->Gaussian(0.0, laser.range_noise_stddev_m);
-    scan.ranges_m[i] =
-        range >= laser.max_range_m ? laser.max_range_m : std::clamp(range + noise, 0.0, max_return);
-  }
-  return scan;
-}
 
 double Median(std::vector<double> v) {
   if (v.empty()) return 0.0;
@@ -171,7 +148,8 @@ int main(int argc, char** argv) {
         auto it = by_time.lower_bound(p.time_s - 1e-6);
         if (it == by_time.end() || std::abs(it->first - p.time_s) > 1e-6) continue;
         if (it->second.second > up_to_m) break;
-        scans.push_back(ScanAt(world, it->second.first, p.time_s, &rng));
+        scans.push_back(
+            sl::sim::SimulateScanAt(world, it->second.first, it->second.first, p.time_s, &rng));
         poses.push_back(p.pose);
         true_poses.push_back(it->second.first);
         times.push_back(p.time_s);
