@@ -431,6 +431,19 @@ LaserGraphResult SmoothLaserGraph(const std::vector<Keyframe>& kf, const grid::G
     }
   }
 
+  // Without a novel closure every edge holds the filter's relative pose, so
+  // the solution is the filter's trajectory: no edge needs weighing and no
+  // graph needs solving.
+  const bool any_novel =
+      std::any_of(loops.begin(), loops.end(), [](const LoopClosure& c) { return c.novel; });
+  if (!any_novel && !o.sequential_from_matcher) {
+    for (LoopClosure& c : loops) c.accepted = true;
+    r.accepted = static_cast<int>(loops.size());
+    r.closures = std::move(loops);
+    r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return r;
+  }
+
   // The sequential edges' information.
   std::vector<Eigen::Matrix3d> sequential(kf.size() - 1);
   std::vector<Pose2> sequential_measurement(kf.size() - 1);
