@@ -190,6 +190,30 @@ void TruthScorer::ScoreMap(const grid::OccupancyGrid& map, GroundTruthScore* s) 
   s->map_error = classified > 0 ? static_cast<double>(wrong) / classified : 0.0;
 }
 
+void TruthScorer::ScoreCameras(const camnet::CameraNetworkEkf& ekf, GroundTruthScore* s) const {
+  std::vector<double> et, er;
+  std::map<std::string, Pose3> true_cameras;
+  s->cameras_inside_95 = 0;
+  const double inside_95 = camnet::ChiSquareQuantile(0.95, 6);
+  for (const std::string& id : ekf.MappedCameraIds()) {
+    const CameraSpec* spec = world_.FindCamera(id);
+    if (spec == nullptr) continue;
+    const Pose3 p = ekf.camera_pose(id);
+    et.push_back((p.translation() - spec->pose_map_camera.translation()).norm());
+    er.push_back(RotationAngleBetween(p.linear(), spec->pose_map_camera.linear()));
+    true_cameras[id] = spec->pose_map_camera;
+    s->cameras_inside_95 += ekf.CameraNees(id, spec->pose_map_camera) < inside_95 ? 1 : 0;
+  }
+  s->cameras_mapped = static_cast<int>(et.size());
+  s->camera_median_error_m = Median(et);
+  s->camera_median_error_rad = Median(er);
+  if (!true_cameras.empty()) {
+    int dof = 0;
+    const double nees = ekf.CameraMapNees(true_cameras, &dof);
+    s->camera_nees_per_dof = dof > 0 ? nees / dof : 0.0;
+  }
+}
+
 GroundTruthScore TruthScorer::Score(const Explorer& explorer, const Pose2& true_pose) const {
   GroundTruthScore s;
   s.reachable_area_m2 = reachable_area_m2_;
@@ -197,26 +221,7 @@ GroundTruthScore TruthScorer::Score(const Explorer& explorer, const Pose2& true_
   const Pose2 est = explorer.EstimatedPose();
   s.pose_error_m = (est.translation() - true_pose.translation()).norm();
   s.pose_error_rad = std::abs(NormalizeAngle(est.yaw - true_pose.yaw));
-  std::vector<double> et, er;
-  std::map<std::string, Pose3> true_cameras;
-  const double inside_95 = camnet::ChiSquareQuantile(0.95, 6);
-  for (const std::string& id : explorer.ekf().MappedCameraIds()) {
-    const CameraSpec* spec = world_.FindCamera(id);
-    if (spec == nullptr) continue;
-    const Pose3 p = explorer.ekf().camera_pose(id);
-    et.push_back((p.translation() - spec->pose_map_camera.translation()).norm());
-    er.push_back(RotationAngleBetween(p.linear(), spec->pose_map_camera.linear()));
-    true_cameras[id] = spec->pose_map_camera;
-    s.cameras_inside_95 += explorer.ekf().CameraNees(id, spec->pose_map_camera) < inside_95 ? 1 : 0;
-  }
-  s.cameras_mapped = static_cast<int>(et.size());
-  s.camera_median_error_m = Median(et);
-  s.camera_median_error_rad = Median(er);
-  if (!true_cameras.empty()) {
-    int dof = 0;
-    const double nees = explorer.ekf().CameraMapNees(true_cameras, &dof);
-    s.camera_nees_per_dof = dof > 0 ? nees / dof : 0.0;
-  }
+  ScoreCameras(explorer.ekf(), &s);
   return s;
 }
 

@@ -54,6 +54,9 @@ class TruthScorer {
   // The map part of Score for any grid (e.g. the laser graph's re-rendered
   // map): explored and observed fractions, map error, known cells.
   void ScoreMap(const grid::OccupancyGrid& map, GroundTruthScore* s) const;
+  // The camera part of Score for any camera EKF (e.g. one run again by
+  // ReplayCameraEkf): cameras mapped, median errors, NEES.
+  void ScoreCameras(const camnet::CameraNetworkEkf& ekf, GroundTruthScore* s) const;
   double reachable_area_m2() const { return reachable_area_m2_; }
 
  private:

@@ -102,6 +102,8 @@ void Explorer::FixEkfPose() {
   cov(1, 1) += fm * fm;
   cov(2, 2) += fr * fr;
   ekf_.UpdateRobotPose(at_update * Between(rbpf_.last_update_odometry(), last_odometry_), cov);
+  ekf_pose_fixes_.push_back(
+      {rbpf_.last_update_time_s(), rbpf_.last_update_odometry(), at_update, cov});
 }
 
 void Explorer::AddDetection(const TargetDetection& d) {
@@ -318,6 +320,64 @@ Decision Explorer::Decide() {
   }
   decision.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return decision;
+}
+
+camnet::CameraNetworkEkf ReplayCameraEkf(const ExplorerOptions& options, const TargetModel& target,
+                                         const std::vector<camnet::NetworkCamera>& cameras,
+                                         const Pose2& initial_pose_map_robot, const RunLog& log,
+                                         const std::vector<EkfPoseFix>& fixes, double until_s) {
+  if (options.ekf_motion != ExplorerOptions::EkfMotion::kRbpfFix) {
+    throw InputError("camera EKF replay: only the kRbpfFix motion input can be replayed");
+  }
+  camnet::CameraNetworkEkf ekf(EkfOptionsFor(options), target, cameras, initial_pose_map_robot);
+  size_t next_fix = 0;
+  bool have_odometry = false;
+  Pose2 odometry = initial_pose_map_robot;
+  std::string camera;
+  double camera_time_s = 0.0;
+  std::vector<camnet::TagObservation> tags;
+  const auto flush = [&] {
+    if (!tags.empty()) ekf.Update(camera, tags);
+    tags.clear();
+  };
+  for (const RunLog::MessageRef& ref : log.order) {
+    double time_s = 0.0;
+    if (ref.type == RunLog::MessageType::kOdometry) {
+      time_s = log.odometry[ref.index].time_s;
+    } else if (ref.type == RunLog::MessageType::kLaser) {
+      time_s = log.scans[ref.index].time_s;
+    } else if (ref.type == RunLog::MessageType::kDetection) {
+      time_s = log.detections[ref.index].time_s;
+    } else {
+      continue;
+    }
+    if (time_s > until_s) break;
+    if (ref.type == RunLog::MessageType::kOdometry) {
+      flush();
+      const Pose2 previous = odometry;
+      odometry = log.odometry[ref.index].pose_odom_robot;
+      if (have_odometry) ekf.Predict(previous, odometry);
+      have_odometry = true;
+    } else if (ref.type == RunLog::MessageType::kLaser) {
+      flush();
+      if (next_fix < fixes.size() && fixes[next_fix].time_s == time_s) {
+        const EkfPoseFix& f = fixes[next_fix++];
+        ekf.UpdateRobotPose(f.pose_map_robot * Between(f.odometry, odometry), f.covariance);
+      }
+    } else {
+      const TargetDetection& d = log.detections[ref.index];
+      if (!tags.empty() && (d.camera_id != camera || d.time_s != camera_time_s)) flush();
+      camera = d.camera_id;
+      camera_time_s = d.time_s;
+      tags.push_back({d.tag_id, d.corners_px});
+    }
+    if (next_fix < fixes.size() && fixes[next_fix].time_s < time_s) {
+      throw InputError("camera EKF replay: the fix at t=" + std::to_string(fixes[next_fix].time_s) +
+                       " s matches no scan of the log");
+    }
+  }
+  flush();
+  return ekf;
 }
 
 }  // namespace sightline::exploration

@@ -29,6 +29,7 @@
 #include "exploration/planning/costmap.h"
 #include "exploration/planning/frontiers.h"
 #include "frontends/sensors/robot_model.h"
+#include "frontends/sensors/run_log.h"
 #include "frontends/sensors/sensor_data.h"
 #include "frontends/sensors/world.h"
 
@@ -161,6 +162,17 @@ void ConfigureForWorld(const World& world, ExplorerOptions* options);
 // detection range; their poses are what it estimates).
 std::vector<camnet::NetworkCamera> NetworkCamerasOf(const World& world);
 
+// One fix of the EKF's robot pose by the RBPF: at the update on the scan
+// stamped time_s, the particles' mean pose 'pose_map_robot' and its
+// covariance (with the floor) when the odometry read 'odometry'; the EKF
+// takes it moved by the odometry since (Explorer::FixEkfPose).
+struct EkfPoseFix {
+  double time_s = 0.0;
+  Pose2 odometry;
+  Pose2 pose_map_robot;
+  Eigen::Matrix3d covariance = Eigen::Matrix3d::Identity();
+};
+
 class Explorer {
  public:
   // 'initial_pose_map_robot' is where the robot starts in the map; the
@@ -201,6 +213,10 @@ class Explorer {
     Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
   };
   const std::vector<CameraFix>& camera_fixes() const { return camera_fixes_; }
+  // The RBPF's fixes of the EKF's robot pose (ExplorerOptions::EkfMotion::kRbpfFix),
+  // one per RBPF update: what ReplayCameraEkf needs to run the EKF again
+  // with corrected fixes.
+  const std::vector<EkfPoseFix>& ekf_pose_fixes() const { return ekf_pose_fixes_; }
 
  private:
   void FlushDetections();
@@ -223,8 +239,23 @@ class Explorer {
   std::map<std::string, int> outcomes_;
   int decisions_ = 0;
   std::vector<CameraFix> camera_fixes_;
+  std::vector<EkfPoseFix> ekf_pose_fixes_;
   std::map<int, std::array<Eigen::Vector3d, 4>> target_corners_;  // by tag id, robot frame
 };
+
+// The camera-network EKF of an Explorer (kRbpfFix) run again over its
+// run log, the messages in file order up to 'until_s', fed as Explorer
+// feeds them (odometry predicts, detections of one camera at one time are
+// one update), with 'fixes' in place of the RBPF's: each fix is applied
+// after the scan it is stamped with. With the run's own
+// Explorer::ekf_pose_fixes() it gives that run's EKF again; with fixes
+// moved onto a re-estimated trajectory (the laser pose-graph back end), the
+// cameras that trajectory implies. Throws InputError when the options'
+// ekf_motion is not kRbpfFix or a fix's time matches no scan.
+camnet::CameraNetworkEkf ReplayCameraEkf(const ExplorerOptions& options, const TargetModel& target,
+                                         const std::vector<camnet::NetworkCamera>& cameras,
+                                         const Pose2& initial_pose_map_robot, const RunLog& log,
+                                         const std::vector<EkfPoseFix>& fixes, double until_s);
 
 }  // namespace sightline::exploration
 

@@ -215,6 +215,17 @@ TEST(CliExplore, LaserGraphReEstimatesTheTrajectoryAndKeepsItsCounts) {
   EXPECT_LT(g["map_error"].get<double>(), 0.5);
   EXPECT_GT(g["max_pose_error_before_m"].get<double>(), 0.0);
   EXPECT_LE(g["agreed"].get<int>(), g["accepted"].get<int>());
+  // The cameras again, from the EKF fixed on the corrected trajectory: the
+  // same detections; without a novel closure, the run's own cameras.
+  EXPECT_TRUE(std::filesystem::exists(out + "/cameras_smoothed.yaml"));
+  EXPECT_EQ(g["cameras_mapped"].get<int>(), s["cameras_mapped"].get<int>());
+  EXPECT_GT(g["cameras_mapped"].get<int>(), 0);
+  if (g["agreed"].get<int>() == g["accepted"].get<int>()) {
+    EXPECT_NEAR(g["camera_median_error_m"].get<double>(), s["camera_median_error_m"].get<double>(),
+                1e-6);
+  } else {
+    EXPECT_LT(g["camera_median_error_m"].get<double>(), 0.5);
+  }
   // The same on the first 100 m: fewer keyframes, its own files.
   const nlohmann::json& at = s["laser_graph_at"];
   ASSERT_TRUE(at.is_object());

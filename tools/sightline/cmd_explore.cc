@@ -2,6 +2,7 @@
 // simulator -> RBPF + camera EKF -> strategy -> path -> simulator, through the
 // same Explorer API a robot driver uses (exploration/explorer/explorer.h).
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <csignal>
 #include <filesystem>
@@ -55,12 +56,18 @@ std::string Csv(const std::string& s) {
 // The laser pose-graph back end (estimation/laser_graph) over the best
 // particle's keyframes up to the time the robot had travelled 'up_to_m':
 // re-estimates the trajectory with the loop closures the filter missed and
-// re-renders the map from it. Writes map<suffix>.yaml and
-// trajectory<suffix>.tum; returns summary.json's laser_graph block. (The
-// cameras stay the EKF's: re-estimating them in batch given this trajectory,
-// the run-log smoother with it as the motion input, was tried and was worse,
-// 0.14 m median against the EKF's 0.035 m on nearest-frontier seed 25.)
-nlohmann::json BackEnd(const World& world, const RunLog& log, const exploration::Explorer& explorer,
+// re-renders the map from it, then runs the camera EKF again over the run
+// log (ReplayCameraEkf) with the RBPF's pose fixes moved by the back end's
+// correction at their keyframe, so the cameras follow the corrected
+// trajectory; without a novel closure that is the run's own EKF. Writes
+// map<suffix>.yaml, trajectory<suffix>.tum and cameras<suffix>.yaml; returns
+// summary.json's laser_graph block. (Re-estimating the cameras in batch
+// given this trajectory instead, the run-log smoother with it as the motion
+// input, was tried and was worse, 0.14 m median against the EKF's 0.035 m on
+// nearest-frontier seed 25: the motion chain alone lets the trajectory drift
+// away from the map frame the RBPF's absolute fixes hold it in.)
+nlohmann::json BackEnd(const World& world, const std::vector<camnet::NetworkCamera>& cameras,
+                       const RunLog& log, const exploration::Explorer& explorer,
                        const exploration::ExplorerOptions& o, const std::filesystem::path& out,
                        const std::string& suffix, double up_to_m) {
   // The time the robot reached 'up_to_m' along its true path.
@@ -111,8 +118,44 @@ nlohmann::json BackEnd(const World& world, const RunLog& log, const exploration:
         std::max(max_error_before, (keyframes[k].pose_map_robot.translation() - p).norm());
   }
   io::WriteTumTrajectory2d(traj, trajectory_file);
+  const exploration::TruthScorer scorer(world);
   exploration::GroundTruthScore ms;
-  exploration::TruthScorer(world).ScoreMap(smoothed, &ms);
+  scorer.ScoreMap(smoothed, &ms);
+
+  // The EKF's robot-pose fixes moved by the correction of the keyframe at
+  // their update (the map-frame transform taking the filter's keyframe pose
+  // to the solution's; a fix without its own keyframe takes the last one's).
+  std::vector<exploration::EkfPoseFix> fixes = explorer.ekf_pose_fixes();
+  size_t k = 0;
+  Pose2 correction;  // identity
+  for (exploration::EkfPoseFix& f : fixes) {
+    while (k < keyframes.size() && keyframes[k].time_s <= f.time_s) {
+      correction = g.poses[k] * keyframes[k].pose_map_robot.Inverse();
+      ++k;
+    }
+    f.pose_map_robot = correction * f.pose_map_robot;
+  }
+  const auto replay_start = std::chrono::steady_clock::now();
+  const camnet::CameraNetworkEkf ekf = exploration::ReplayCameraEkf(
+      o, world.target, cameras, world.start_pose_map_robot, log, fixes, until_s);
+  const double replay_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - replay_start).count();
+  exploration::GroundTruthScore cs;
+  scorer.ScoreCameras(ekf, &cs);
+  const std::string cameras_file = (out / ("cameras" + suffix + ".yaml")).string();
+  std::vector<io::CameraRecord> records;
+  for (const CameraSpec& c : world.cameras) {
+    io::CameraRecord r;
+    r.camera = c;
+    r.seen = ekf.IsMapped(c.id);
+    if (r.seen) {
+      r.camera.pose_map_camera = ekf.camera_pose(c.id);
+      r.covariance = ekf.camera_covariance(c.id);
+      r.num_detections = ekf.num_detections(c.id);
+    }
+    records.push_back(r);
+  }
+  io::WriteCamerasYaml(records, cameras_file);
 
   return {{"up_to_m", std::isfinite(up_to_m) ? nlohmann::json(up_to_m) : nlohmann::json(nullptr)},
           {"keyframes", keyframes.size()},
@@ -127,9 +170,14 @@ nlohmann::json BackEnd(const World& world, const RunLog& log, const exploration:
           {"explored_fraction", ms.explored_fraction},
           {"max_pose_error_m", max_error},
           {"max_pose_error_before_m", max_error_before},
+          {"cameras_mapped", cs.cameras_mapped},
+          {"camera_median_error_m", cs.camera_median_error_m},
+          {"camera_median_error_deg", cs.camera_median_error_rad * 180.0 / M_PI},
           {"seconds", g.seconds},
+          {"camera_replay_seconds", replay_s},
           {"map", map_file},
-          {"trajectory", trajectory_file}};
+          {"trajectory", trajectory_file},
+          {"cameras", cameras_file}};
 }
 
 int RunExplore(ExploreArgs args) {
@@ -259,11 +307,11 @@ int RunExplore(ExploreArgs args) {
   nlohmann::json laser_graph_json = nullptr, laser_graph_at_json = nullptr;
   if (args.laser_graph && explorer.rbpf().initialized()) {
     try {
-      laser_graph_json = BackEnd(world, log, explorer, o, out, "_smoothed",
+      laser_graph_json = BackEnd(world, cameras, log, explorer, o, out, "_smoothed",
                                  std::numeric_limits<double>::infinity());
       if (args.laser_graph_at_m > 0.0) {
         laser_graph_at_json =
-            BackEnd(world, log, explorer, o, out, "_smoothed_at", args.laser_graph_at_m);
+            BackEnd(world, cameras, log, explorer, o, out, "_smoothed_at", args.laser_graph_at_m);
       }
     } catch (const std::exception& e) {
       // The run's own results stay; the back end's failure is reported.

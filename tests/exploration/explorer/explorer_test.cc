@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "exploration/explorer/exploration_loop.h"
 #include "frontends/io/world_file.h"
@@ -193,6 +194,82 @@ TEST(Explorer, MappedCamerasFixTheRbpfWhereTheRobotTrulyIs) {
   EXPECT_GT(inside_99, 0.9 * static_cast<double>(fixes.size()));
   EXPECT_LT(worst_m, 0.2);
   EXPECT_EQ(e.rbpf().num_pose_fixes_used(), static_cast<int>(fixes.size()));
+}
+
+TEST(ReplayCameraEkf, ReproducesTheRunsEkfAndFollowsMovedFixes) {
+  // The first 14 m of the corridor, past its first cameras.
+  TestSetup s("nearest-frontier", 1);
+  s.options.ekf.odometry_noise = s.world.odometry_noise;
+  // A tight floor, so that the fixes, not the odometry, place the robot
+  // within these 14 m (at the default 0.3 m the EKF follows a moved fix
+  // only over tens of metres).
+  s.options.rbpf_fix_floor_m = 0.05;
+  Explorer e(s.options, s.world.target, s.cameras, s.world.start_pose_map_robot, 1);
+  sim::Simulator sim(s.world, {}, 3);
+  sim.DrivePath({{{14.0, 1.0}, {}}});
+  const RunLog& log = sim.log();
+  for (const RunLog::MessageRef& r : log.order) {
+    if (r.type == RunLog::MessageType::kOdometry) e.AddOdometry(log.odometry[r.index]);
+    if (r.type == RunLog::MessageType::kLaser) e.AddScan(log.scans[r.index]);
+    if (r.type == RunLog::MessageType::kDetection) e.AddDetection(log.detections[r.index]);
+  }
+  e.Decide();  // flushes the last detections
+  const std::vector<EkfPoseFix>& fixes = e.ekf_pose_fixes();
+  // One per update, and one at the first scan that initialized the filter.
+  ASSERT_EQ(static_cast<int>(fixes.size()), e.rbpf().num_updates() + 1);
+  const std::vector<std::string> ids = e.ekf().MappedCameraIds();
+  ASSERT_GE(ids.size(), 2u);
+  const double inf = std::numeric_limits<double>::infinity();
+
+  // With the run's own fixes: the run's EKF, camera for camera.
+  const camnet::CameraNetworkEkf same = ReplayCameraEkf(
+      s.options, s.world.target, s.cameras, s.world.start_pose_map_robot, log, fixes, inf);
+  ASSERT_EQ(same.MappedCameraIds(), ids);
+  for (const std::string& id : ids) {
+    EXPECT_LT((same.camera_pose(id).translation() - e.ekf().camera_pose(id).translation()).norm(),
+              1e-9)
+        << id;
+    EXPECT_EQ(same.num_detections(id), e.ekf().num_detections(id)) << id;
+  }
+
+  // Every fix 0.4 m across the corridor: the cameras mapped from them move
+  // across with the robot (the start's prior holds the first metres back;
+  // measured 0.28 and 0.41 m).
+  std::vector<EkfPoseFix> moved = fixes;
+  for (EkfPoseFix& f : moved) f.pose_map_robot.y += 0.4;
+  const camnet::CameraNetworkEkf shifted = ReplayCameraEkf(
+      s.options, s.world.target, s.cameras, s.world.start_pose_map_robot, log, moved, inf);
+  ASSERT_EQ(shifted.MappedCameraIds(), ids);
+  for (const std::string& id : ids) {
+    const Eigen::Vector3d d =
+        shifted.camera_pose(id).translation() - e.ekf().camera_pose(id).translation();
+    EXPECT_GT(d.y(), 0.25) << id;
+    EXPECT_LT(d.y(), 0.45) << id;
+    EXPECT_LT(std::abs(d.x()), 0.1) << id;
+  }
+
+  // Up to 5 s: only what was detected by then.
+  const camnet::CameraNetworkEkf early = ReplayCameraEkf(
+      s.options, s.world.target, s.cameras, s.world.start_pose_map_robot, log, fixes, 5.0);
+  EXPECT_LT(early.MappedCameraIds().size(), ids.size());
+
+  // A fix stamped between scans, and a motion input that has no fixes.
+  std::vector<EkfPoseFix> stray = fixes;
+  stray[3].time_s += 0.01;
+  EXPECT_TRUE(testing::ThrowsInputError(
+      [&] {
+        ReplayCameraEkf(s.options, s.world.target, s.cameras, s.world.start_pose_map_robot, log,
+                        stray, inf);
+      },
+      {"matches no scan"}));
+  ExplorerOptions odometry = s.options;
+  odometry.ekf_motion = ExplorerOptions::EkfMotion::kOdometry;
+  EXPECT_TRUE(testing::ThrowsInputError(
+      [&] {
+        ReplayCameraEkf(odometry, s.world.target, s.cameras, s.world.start_pose_map_robot, log,
+                        fixes, inf);
+      },
+      {"kRbpfFix"}));
 }
 
 TEST(Explorer, InfoGainDecisionsAreTheSameForAnyThreadCount) {
