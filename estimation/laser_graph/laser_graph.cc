@@ -333,7 +333,8 @@ bool LaserGraphOptions::IsValid(std::string* why) const {
   }
   for (double v : {sequential_sigma_per_m, sequential_sigma_rad_per_m, sequential_sigma_rad_per_rad,
                    min_loop_separation_m, max_loop_distance_m, search_m, search_rad, min_score,
-                   min_matched_fraction, max_loop_chi2, min_novel_chi2}) {
+                   min_matched_fraction, max_loop_chi2, min_novel_chi2, support_radius_m,
+                   support_max_m, support_max_rad}) {
     if (!Finite(v) || v < 0.0) return fail("distance, score and bound options must be >= 0");
   }
   if (near_best <= 0.0 || near_best >= 1.0 || !Finite(near_best))
@@ -343,8 +344,10 @@ bool LaserGraphOptions::IsValid(std::string* why) const {
   if (search_m > 5.0 || search_rad > 1.0)
     return fail("search_m must be <= 5 m and search_rad <= 1 rad");
   if (submap_keyframes < 1 || sequential_submap_keyframes < 1 || search_beam_step < 1 ||
-      max_rejection_rounds < 0 || threads < 1)
-    return fail("submap_keyframes, search_beam_step and threads must be >= 1");
+      max_rejection_rounds < 0 || threads < 1 || min_novel_support < 0)
+    return fail(
+        "submap_keyframes, search_beam_step and threads must be >= 1, max_rejection_rounds and "
+        "min_novel_support >= 0");
   std::string m;
   if (!matcher.IsValid(&m)) return fail("matcher: " + m);
   if (!solver.IsValid(&m)) return fail("solver: " + m);
@@ -403,6 +406,7 @@ LaserGraphResult SmoothLaserGraph(const std::vector<Keyframe>& kf, const grid::G
   ParallelFor(static_cast<int>(attempts.size()), o.threads,
               [&](int a) { outcomes[a] = Search(kf, along, attempts[a], grid, o); });
   std::vector<LoopClosure> loops;
+  std::vector<Pose2> own;  // per loop, its own measurement
   for (const SearchOutcome& s : outcomes) {
     if (s.matched) {
       // A closure the filter's trajectory already satisfies is one it made
@@ -417,6 +421,7 @@ LaserGraphResult SmoothLaserGraph(const std::vector<Keyframe>& kf, const grid::G
       c.initial_chi2 = EdgeChi2(kf[c.from].pose_map_robot, kf[c.to].pose_map_robot, c.measurement,
                                 c.information);
       c.novel = c.initial_chi2 >= o.min_novel_chi2;
+      own.push_back(c.measurement);
       if (!c.novel) {
         c.measurement = Between(kf[c.from].pose_map_robot, kf[c.to].pose_map_robot);
         ++r.agreed;
@@ -429,6 +434,58 @@ LaserGraphResult SmoothLaserGraph(const std::vector<Keyframe>& kf, const grid::G
     } else {
       ++r.refused_score;
     }
+  }
+
+  // A novel closure says the filter missed a loop. One missed loop is seen
+  // by every attempt along the stretch where the robot retraced the old
+  // place, so a right novel closure has neighbours (attempts from nearby
+  // keyframes to nearby keyframes) that found the same correction; a lone
+  // one is the signature of a wrong match that happened to clear the bound
+  // (on the hospital runs, every lone novel closure near the bound was
+  // 0.13-0.21 m off the truth: nearest-frontier seeds 13 and 24, infogain
+  // seeds 23 and 28). Each novel closure needs min_novel_support others
+  // whose ends lie within support_radius_m of its own along the trajectory
+  // and whose correction of the filter's relative pose agrees with its own
+  // (pairwise consistency of loop hypotheses, as in Olson 2009, "Recognizing
+  // places using spectrally clustered local matches", and the clusters of
+  // Latif, Cadena & Neira 2013, "Robust loop closing over time"). Lone ones
+  // are dropped, not turned into agreed ones.
+  if (o.min_novel_support > 0) {
+    std::vector<Pose2> correction(loops.size());
+    for (size_t l = 0; l < loops.size(); ++l) {
+      const LoopClosure& c = loops[l];
+      if (c.novel) {
+        correction[l] =
+            Between(Between(kf[c.from].pose_map_robot, kf[c.to].pose_map_robot), c.measurement);
+      }
+    }
+    std::vector<LoopClosure> kept;
+    std::vector<Pose2> kept_own;
+    for (size_t l = 0; l < loops.size(); ++l) {
+      const LoopClosure& c = loops[l];
+      int support = 0;
+      for (size_t m = 0; c.novel && m < loops.size(); ++m) {
+        const LoopClosure& d = loops[m];
+        if (m == l || !d.novel) continue;
+        if (std::abs(along[c.from] - along[d.from]) > o.support_radius_m ||
+            std::abs(along[c.to] - along[d.to]) > o.support_radius_m) {
+          continue;
+        }
+        const Pose2 diff = Between(correction[l], correction[m]);
+        if (diff.translation().norm() <= o.support_max_m &&
+            std::abs(NormalizeAngle(diff.yaw)) <= o.support_max_rad) {
+          ++support;
+        }
+      }
+      if (c.novel && support < o.min_novel_support) {
+        ++r.refused_unsupported;
+        continue;
+      }
+      kept.push_back(c);
+      kept_own.push_back(own[l]);
+    }
+    loops = std::move(kept);
+    own = std::move(kept_own);
   }
 
   // Without a novel closure every edge holds the filter's relative pose, so
@@ -495,6 +552,28 @@ LaserGraphResult SmoothLaserGraph(const std::vector<Keyframe>& kf, const grid::G
       return r;
     }
     r.poses = poses;
+    // An agreed closure holds the filter's relative pose because the two
+    // agreed on the filter's trajectory; where the solution has moved away
+    // from that trajectory (around a loop the filter missed), its own
+    // measurement is the better of the two once it fits the solution
+    // better (the filter's relative pose there contains the error the novel
+    // closures corrected). Switched closures are solved again.
+    int switched = 0;
+    if (o.reconsider_agreed && round < o.max_rejection_rounds) {
+      for (size_t l = 0; l < loops.size(); ++l) {
+        LoopClosure& c = loops[l];
+        if (!active[l] || c.novel) continue;
+        const double own_chi2 = EdgeChi2(poses[c.from], poses[c.to], own[l], c.information);
+        if (own_chi2 < c.chi2) {
+          c.measurement = own[l];
+          c.novel = true;
+          c.chi2 = own_chi2;
+          --r.agreed;
+          ++switched;
+        }
+      }
+    }
+    if (switched > 0) continue;
     if (worst_l < 0 || worst <= o.max_loop_chi2 || round >= o.max_rejection_rounds) break;
     active[worst_l] = false;
   }

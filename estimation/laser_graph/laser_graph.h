@@ -48,7 +48,14 @@
 // trajectory already satisfies (chi-square < min_novel_chi2) is a loop the
 // filter closed itself; it holds the filter's relative pose, which is better
 // than its own measurement, so only the loops the filter missed bend the
-// graph, and the ones it closed stay closed. The graph is then solved
+// graph, and the ones it closed stay closed. Where the solution then moves
+// away from the filter's trajectory, an agreed closure there may have agreed
+// only within its bound with a relative pose that contains the filter's
+// error: after each solve, an agreed closure whose own measurement fits the
+// solution better than the filter's relative pose takes its own, and the
+// graph is solved again (an alternation between the solution and the
+// choice of each closure's measurement, as in EM-style data association).
+// The graph is then solved
 // (Ceres, SuiteSparse), each loop edge's residual tested against the
 // chi-square bound, the worst outlier removed and the graph solved again
 // until every remaining loop edge is consistent with the rest (iterative
@@ -137,6 +144,18 @@ struct LaserGraphOptions {
   // trajectory violates it: its chi-square there at least this; the others
   // hold the filter's own relative pose (see the .cc).
   double min_novel_chi2 = 11.34;
+  // A novel closure needs this many other novel closures with both ends
+  // within support_radius_m of its own along the trajectory and a
+  // correction of the filter's relative pose within support_max_m /
+  // support_max_rad of its own; else it is refused (see the .cc). 0: off.
+  int min_novel_support = 1;
+  double support_radius_m = 10.0;
+  double support_max_m = 0.1;
+  double support_max_rad = 0.02;
+  // After each solve, an agreed closure whose own measurement fits the
+  // solution better than the filter's relative pose takes its own (and
+  // counts as novel); see the .cc.
+  bool reconsider_agreed = true;
   int max_rejection_rounds = 50;
 
   rbpf::ScanMatcherOptions matcher;
@@ -174,6 +193,7 @@ struct LaserGraphResult {
   int refused_score = 0;              // refused by the matcher: score or matched fraction
   int refused_ambiguous = 0;          // refused by the matcher: not unique
   int refused_reciprocal = 0;         // the two ways disagreed
+  int refused_unsupported = 0;        // novel, but no nearby novel closure agreed
   int agreed = 0;                     // found, and the filter's trajectory already satisfied them
   int accepted = 0;
   int rejected_inconsistent = 0;

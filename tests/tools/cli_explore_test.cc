@@ -209,7 +209,7 @@ TEST(CliExplore, LaserGraphReEstimatesTheTrajectoryAndKeepsItsCounts) {
   EXPECT_EQ(g["attempts"].get<int>(),
             g["accepted"].get<int>() + g["rejected_inconsistent"].get<int>() +
                 g["refused_score"].get<int>() + g["refused_ambiguous"].get<int>() +
-                g["refused_reciprocal"].get<int>());
+                g["refused_reciprocal"].get<int>() + g["refused_unsupported"].get<int>());
   EXPECT_TRUE(std::filesystem::exists(out + "/map_smoothed.yaml"));
   EXPECT_GT(g["map_error"].get<double>(), 0.0);
   EXPECT_LT(g["map_error"].get<double>(), 0.5);

@@ -1,7 +1,14 @@
 // Offline evaluation of the laser pose-graph back end (estimation/laser_graph)
 // on finished `sightline explore` runs, without running them again.
 //
-//   laser_graph_replay --world W [--up-to-m D] RUN_DIR...
+//   laser_graph_replay --world W [--up-to-m D] [--closures] RUN_DIR...
+//
+// (--closures also prints each accepted novel closure: where its ends lie
+// along the true path, their errors before and after, and how far its
+// measurement is off the truth. Variant flags for experiments:
+// --keep-agreed, --min-support N, --uniform, --sequential-from-matcher,
+// --sequential-scale S, --info-scale S, --loop-sigma-m M, --loop-sigma-rad R,
+// --novel-chi2 C.)
 //
 // A run directory holds trajectory_true.tum (the truth at every control
 // step) and trajectory_estimated.tum (the best particle's trajectory at its
@@ -85,7 +92,8 @@ int main(int argc, char** argv) {
   std::string world_file;
   double up_to_m = std::numeric_limits<double>::infinity();
   double sequential_scale = 1.0;  // multiplies the sequential edges' sigmas
-  bool from_matcher = false, uniform = false;
+  bool from_matcher = false, uniform = false, print_closures = false, keep_agreed = false;
+  int min_support = -1;  // -1: default
   double info_scale = 0.0, loop_sigma_rad = 0.0, loop_sigma_m = 0.0,
          novel_chi2 = 0.0;  // 0: default
   std::vector<std::string> runs;
@@ -99,6 +107,12 @@ int main(int argc, char** argv) {
       info_scale = std::stod(argv[++i]);
     } else if (a == "--loop-sigma-m" && i + 1 < argc) {
       loop_sigma_m = std::stod(argv[++i]);
+    } else if (a == "--min-support" && i + 1 < argc) {
+      min_support = std::stoi(argv[++i]);
+    } else if (a == "--keep-agreed") {
+      keep_agreed = true;
+    } else if (a == "--closures") {
+      print_closures = true;
     } else if (a == "--uniform") {
       uniform = true;
     } else if (a == "--sequential-from-matcher") {
@@ -114,7 +128,7 @@ int main(int argc, char** argv) {
     }
   }
   if (world_file.empty() || runs.empty()) {
-    std::cerr << "usage: laser_graph_replay --world W [--up-to-m D] RUN_DIR...\n";
+    std::cerr << "usage: laser_graph_replay --world W [--up-to-m D] [--closures] RUN_DIR...\n";
     return 2;
   }
   try {
@@ -143,7 +157,7 @@ int main(int argc, char** argv) {
       sl::Rng rng(1000003u * summary["seed"].get<uint64_t>() + 17u);
       std::vector<sl::LaserScan> scans;
       std::vector<sl::Pose2> poses, true_poses;
-      std::vector<double> times;
+      std::vector<double> times, alongs;
       for (const sl::io::StampedPose2& p : est) {
         auto it = by_time.lower_bound(p.time_s - 1e-6);
         if (it == by_time.end() || std::abs(it->first - p.time_s) > 1e-6) continue;
@@ -153,6 +167,7 @@ int main(int argc, char** argv) {
         poses.push_back(p.pose);
         true_poses.push_back(it->second.first);
         times.push_back(p.time_s);
+        alongs.push_back(it->second.second);
       }
       std::vector<sl::laser_graph::Keyframe> kf;
       for (size_t k = 0; k < scans.size(); ++k) kf.push_back({times[k], poses[k], &scans[k]});
@@ -164,6 +179,8 @@ int main(int argc, char** argv) {
       if (loop_sigma_m > 0) lg.loop_sigma_m = loop_sigma_m;
       if (novel_chi2 > 0) lg.min_novel_chi2 = novel_chi2;
       lg.sequential_from_matcher = from_matcher;
+      lg.reconsider_agreed = !keep_agreed;
+      if (min_support >= 0) lg.min_novel_support = min_support;
       if (uniform) lg.sequential = sl::laser_graph::LaserGraphOptions::Sequential::kUniform;
       lg.sequential_sigma_m *= sequential_scale;
       lg.sequential_sigma_per_m *= sequential_scale;
@@ -185,6 +202,28 @@ int main(int argc, char** argv) {
         errs.push_back(d.translation().norm());
         yaws.push_back(std::abs(d.yaw));
         wrong += d.translation().norm() > 0.1 || std::abs(d.yaw) > 0.02 ? 1 : 0;
+        if (print_closures) {
+          std::cout
+              << nlohmann::
+                     json{{"from_m", alongs[c.from]},
+                          {"to_m", alongs[c.to]},
+                          {"from_error_m",
+                           (poses[c.from].translation() - true_poses[c.from].translation()).norm()},
+                          {"to_error_m",
+                           (poses[c.to].translation() - true_poses[c.to].translation()).norm()},
+                          {"from_error_after_m",
+                           (g.poses[c.from].translation() - true_poses[c.from].translation())
+                               .norm()},
+                          {"to_error_after_m",
+                           (g.poses[c.to].translation() - true_poses[c.to].translation()).norm()},
+                          {"measurement_error_m", d.translation().norm()},
+                          {"measurement_error_rad", d.yaw},
+                          {"correction_m", c.correction_m},
+                          {"initial_chi2", c.initial_chi2},
+                          {"chi2", c.chi2}}
+                         .dump()
+              << "\n";
+        }
       }
       sl::exploration::GroundTruthScore before, after;
       scorer.ScoreMap(sl::laser_graph::RenderMap(kf, poses, rbpf.grid), &before);
@@ -213,6 +252,7 @@ int main(int argc, char** argv) {
           {"refused_score", g.refused_score},
           {"refused_ambiguous", g.refused_ambiguous},
           {"refused_reciprocal", g.refused_reciprocal},
+          {"refused_unsupported", g.refused_unsupported},
           {"rejected_inconsistent", g.rejected_inconsistent},
           {"wrong_accepted", wrong},
           {"median_accepted_error_m", Median(errs)},

@@ -165,6 +165,7 @@ nlohmann::json BackEnd(const World& world, const std::vector<camnet::NetworkCame
           {"refused_score", g.refused_score},
           {"refused_ambiguous", g.refused_ambiguous},
           {"refused_reciprocal", g.refused_reciprocal},
+          {"refused_unsupported", g.refused_unsupported},
           {"rejected_inconsistent", g.rejected_inconsistent},
           {"map_error", ms.map_error},
           {"explored_fraction", ms.explored_fraction},

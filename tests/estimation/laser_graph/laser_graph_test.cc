@@ -136,6 +136,27 @@ TEST(LaserGraph, PullsASlippedTrajectoryBackWhenTheLoopCloses) {
   // there, so the correction spreads along the loop. Measured: RMS error
   // 0.32 -> 0.26 m, largest 0.55 -> 0.51 m, last keyframe 0.003 m.
   const Errors after = ErrorsAgainst(truth, r.poses);
+  // The agreed closures here (among keyframes after the slip) hold right
+  // relative poses, so reconsidering them changes nothing (measured: the
+  // same 4 of 6 agreed either way).
+  LaserGraphOptions keep;
+  keep.reconsider_agreed = false;
+  const LaserGraphResult kept = SmoothLaserGraph(slipped, grid::GridOptions(), keep);
+  EXPECT_EQ(kept.agreed, r.agreed);
+  EXPECT_NEAR(ErrorsAgainst(truth, kept.poses).rms_m, after.rms_m, 1e-3);
+  // The novel closures support each other (they all see the one slip), so
+  // none is refused as lone; demanding more support than there are novel
+  // closures refuses them all, and the slipped input comes back unchanged.
+  EXPECT_EQ(r.refused_unsupported, 0);
+  LaserGraphOptions lone;
+  lone.min_novel_support = r.accepted - r.agreed;
+  const LaserGraphResult refused = SmoothLaserGraph(slipped, grid::GridOptions(), lone);
+  EXPECT_EQ(refused.refused_unsupported, r.accepted - r.agreed);
+  EXPECT_EQ(refused.accepted, refused.agreed);
+  EXPECT_LT(ErrorsAgainst(slipped, refused.poses).max_m, 1e-9);
+  EXPECT_EQ(refused.attempts, refused.accepted + refused.rejected_inconsistent +
+                                  refused.refused_score + refused.refused_ambiguous +
+                                  refused.refused_reciprocal + refused.refused_unsupported);
   EXPECT_LT(after.max_m, 0.97 * before.max_m) << "before " << before.max_m;
   EXPECT_LT(after.rms_m, 0.9 * before.rms_m) << "before " << before.rms_m;
   // Where the loop closed (the last keyframes, past the lobby), the error is
