@@ -451,13 +451,15 @@ LaserGraphResult SmoothLaserGraph(const std::vector<Keyframe>& kf, const grid::G
   // Latif, Cadena & Neira 2013, "Robust loop closing over time"). Lone ones
   // are dropped, not turned into agreed ones.
   if (o.min_novel_support > 0) {
-    std::vector<Pose2> correction(loops.size());
+    // The correction a closure asks for: how far, in the map frame, keyframe
+    // i moves (and turns) when placed by the closure from keyframe j.
+    std::vector<Eigen::Vector3d> correction(loops.size(), Eigen::Vector3d::Zero());
     for (size_t l = 0; l < loops.size(); ++l) {
       const LoopClosure& c = loops[l];
-      if (c.novel) {
-        correction[l] =
-            Between(Between(kf[c.from].pose_map_robot, kf[c.to].pose_map_robot), c.measurement);
-      }
+      if (!c.novel) continue;
+      const Pose2 placed = kf[c.from].pose_map_robot * c.measurement;
+      const Pose2& at = kf[c.to].pose_map_robot;
+      correction[l] << placed.x - at.x, placed.y - at.y, NormalizeAngle(placed.yaw - at.yaw);
     }
     std::vector<LoopClosure> kept;
     std::vector<Pose2> kept_own;
@@ -471,9 +473,9 @@ LaserGraphResult SmoothLaserGraph(const std::vector<Keyframe>& kf, const grid::G
             std::abs(along[c.to] - along[d.to]) > o.support_radius_m) {
           continue;
         }
-        const Pose2 diff = Between(correction[l], correction[m]);
-        if (diff.translation().norm() <= o.support_max_m &&
-            std::abs(NormalizeAngle(diff.yaw)) <= o.support_max_rad) {
+        const Eigen::Vector3d diff = correction[l] - correction[m];
+        if (diff.head<2>().norm() <= o.support_max_m &&
+            std::abs(NormalizeAngle(diff.z())) <= o.support_max_rad) {
           ++support;
         }
       }
