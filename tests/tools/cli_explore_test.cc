@@ -187,7 +187,7 @@ TEST(CliExplore, SensorOverridesReachTheRunAndItsSummary) {
 TEST(CliExplore, LaserGraphReEstimatesTheTrajectoryAndKeepsItsCounts) {
   // Around the loop world's ring (150 m, past its start): the back end
   // gets one keyframe per filter update, searches loop closures, and its
-  // counts add up; without the flag there is no back end and no file.
+  // counts add up; with --no-laser-graph there is no back end and no file.
   const std::string out = testing::ScratchDir() + "/explore_laser_graph";
   const testing::CliResult r = testing::RunCli(
       {"explore", "--world", testing::DataPath("worlds/loop/world.yaml"), "--strategy",
@@ -235,9 +235,10 @@ TEST(CliExplore, LaserGraphReEstimatesTheTrajectoryAndKeepsItsCounts) {
   EXPECT_TRUE(std::filesystem::exists(out + "/map_smoothed_at.yaml"));
 
   const std::string plain = testing::ScratchDir() + "/explore_no_laser_graph";
-  const testing::CliResult p = testing::RunCli(
-      {"explore", "--world", testing::DataPath("worlds/corridor/world.yaml"), "--strategy",
-       "nearest-frontier", "--max-decisions", "2", "--particles", "5", "--out", plain});
+  const testing::CliResult p =
+      testing::RunCli({"explore", "--world", testing::DataPath("worlds/corridor/world.yaml"),
+                       "--strategy", "nearest-frontier", "--max-decisions", "2", "--particles", "5",
+                       "--no-laser-graph", "--out", plain});
   ASSERT_EQ(p.code, kExitOk) << p.err;
   std::ifstream pin(plain + "/summary.json");
   EXPECT_TRUE(nlohmann::json::parse(pin)["laser_graph"].is_null());

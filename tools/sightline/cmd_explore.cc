@@ -40,7 +40,7 @@ struct ExploreArgs {
   std::string proposal = "laplace";
   std::string ekf_motion = "fix";
   std::string camera_fixes = "off";
-  bool laser_graph = false;
+  bool laser_graph = true;
   double laser_graph_at_m = 0.0;  // > 0: also the back end on the run up to this distance
   exploration::ExplorerOptions options;
   exploration::LoopOptions loop;
@@ -306,7 +306,14 @@ int RunExplore(ExploreArgs args) {
   // The laser pose-graph back end (BackEnd above), at the end and, if
   // asked, on the run up to a given distance.
   nlohmann::json laser_graph_json = nullptr, laser_graph_at_json = nullptr;
-  if (args.laser_graph && explorer.rbpf().initialized()) {
+  // Not after Ctrl-C: the user asked to stop, and the back end takes tens of
+  // seconds on a building.
+  const bool interrupted = g_stop.load();
+  if (args.laser_graph && interrupted) {
+    std::cerr << "explore: interrupted, the laser graph back end is skipped (summary.json "
+                 "laser_graph is null)\n";
+  }
+  if (args.laser_graph && !interrupted && explorer.rbpf().initialized()) {
     try {
       laser_graph_json = BackEnd(world, cameras, log, explorer, o, out, "_smoothed",
                                  std::numeric_limits<double>::infinity());
@@ -480,12 +487,13 @@ void AddExploreCommand(CLI::App* app, CommandRunner* selected) {
                  "in time; the EKF takes them as independent)")
       ->check(FiniteNumber(0.0, true))
       ->capture_default_str();
-  ex->add_flag("--laser-graph", args->laser_graph,
-               "after the run, re-estimate the best particle's trajectory with the laser "
-               "pose-graph back end (loop closures the filter missed) and write "
-               "map_smoothed.yaml and trajectory_smoothed.tum; summary.json laser_graph");
+  ex->add_flag("--laser-graph,!--no-laser-graph", args->laser_graph,
+               "after the run (on by default; not after Ctrl-C), re-estimate the best "
+               "particle's trajectory with the laser pose-graph back end (loop closures the "
+               "filter missed) and the cameras from it, and write map_smoothed.yaml, "
+               "trajectory_smoothed.tum and cameras_smoothed.yaml; summary.json laser_graph");
   ex->add_option("--laser-graph-at", args->laser_graph_at_m,
-                 "with --laser-graph: also run the back end on the run up to this distance "
+                 "also run the back end on the run up to this distance "
                  "(m; for comparisons at equal distance): *_smoothed_at files, summary.json "
                  "laser_graph_at")
       ->check(FiniteNumber(0.0, true));
