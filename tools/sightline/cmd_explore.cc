@@ -53,6 +53,25 @@ std::string Csv(const std::string& s) {
   return q + "\"";
 }
 
+// The world's cameras as 'ekf' estimates them, in the calibrate format
+// (unmapped cameras unseen).
+void WriteCameras(const World& world, const camnet::CameraNetworkEkf& ekf,
+                  const std::string& path) {
+  std::vector<io::CameraRecord> records;
+  for (const CameraSpec& c : world.cameras) {
+    io::CameraRecord r;
+    r.camera = c;
+    r.seen = ekf.IsMapped(c.id);
+    if (r.seen) {
+      r.camera.pose_map_camera = ekf.camera_pose(c.id);
+      r.covariance = ekf.camera_covariance(c.id);
+      r.num_detections = ekf.num_detections(c.id);
+    }
+    records.push_back(r);
+  }
+  io::WriteCamerasYaml(records, path);
+}
+
 // The laser pose-graph back end (estimation/laser_graph) over the best
 // particle's keyframes up to the time the robot had travelled 'up_to_m':
 // re-estimates the trajectory with the loop closures the filter missed and
@@ -143,19 +162,7 @@ nlohmann::json BackEnd(const World& world, const std::vector<camnet::NetworkCame
   exploration::GroundTruthScore cs;
   scorer.ScoreCameras(ekf, &cs);
   const std::string cameras_file = (out / ("cameras" + suffix + ".yaml")).string();
-  std::vector<io::CameraRecord> records;
-  for (const CameraSpec& c : world.cameras) {
-    io::CameraRecord r;
-    r.camera = c;
-    r.seen = ekf.IsMapped(c.id);
-    if (r.seen) {
-      r.camera.pose_map_camera = ekf.camera_pose(c.id);
-      r.covariance = ekf.camera_covariance(c.id);
-      r.num_detections = ekf.num_detections(c.id);
-    }
-    records.push_back(r);
-  }
-  io::WriteCamerasYaml(records, cameras_file);
+  WriteCameras(world, ekf, cameras_file);
 
   return {{"up_to_m", std::isfinite(up_to_m) ? nlohmann::json(up_to_m) : nlohmann::json(nullptr)},
           {"keyframes", keyframes.size()},
@@ -289,19 +296,7 @@ int RunExplore(ExploreArgs args) {
     io::WriteTumTrajectory2d(est, (out / "trajectory_estimated.tum").string());
     io::WriteMapServer(explorer.BestMap().ToOccupancyMap(), (out / "map.yaml").string());
   }
-  std::vector<io::CameraRecord> records;
-  for (const CameraSpec& c : world.cameras) {
-    io::CameraRecord r;
-    r.camera = c;
-    r.seen = explorer.ekf().IsMapped(c.id);
-    if (r.seen) {
-      r.camera.pose_map_camera = explorer.ekf().camera_pose(c.id);
-      r.covariance = explorer.ekf().camera_covariance(c.id);
-      r.num_detections = explorer.ekf().num_detections(c.id);
-    }
-    records.push_back(r);
-  }
-  io::WriteCamerasYaml(records, (out / "cameras.yaml").string());
+  WriteCameras(world, explorer.ekf(), (out / "cameras.yaml").string());
 
   // The laser pose-graph back end (BackEnd above), at the end and, if
   // asked, on the run up to a given distance.

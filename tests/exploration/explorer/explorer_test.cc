@@ -31,17 +31,22 @@ struct TestSetup {
   }
 };
 
-// An explorer that drove the first 6 m of the corridor.
-void DriveStart(const TestSetup& s, Explorer* e) {
+// Drives the corridor from its start to x = 'to_x' (y = 1) and feeds the
+// explorer everything sensed; returns the run log.
+RunLog DriveCorridor(const TestSetup& s, double to_x, Explorer* e) {
   sim::Simulator sim(s.world, {}, 3);
-  sim.DrivePath({{{6.0, 1.0}, {}}});
+  sim.DrivePath({{{to_x, 1.0}, {}}});
   const RunLog& log = sim.log();
   for (const RunLog::MessageRef& r : log.order) {
     if (r.type == RunLog::MessageType::kOdometry) e->AddOdometry(log.odometry[r.index]);
     if (r.type == RunLog::MessageType::kLaser) e->AddScan(log.scans[r.index]);
     if (r.type == RunLog::MessageType::kDetection) e->AddDetection(log.detections[r.index]);
   }
+  return log;
 }
+
+// An explorer that drove the first 6 m of the corridor.
+void DriveStart(const TestSetup& s, Explorer* e) { DriveCorridor(s, 6.0, e); }
 
 TEST(Explorer, WithoutScansItIsDoneAndSaysWhy) {
   TestSetup s("infogain", 1);
@@ -160,14 +165,7 @@ TEST(Explorer, MappedCamerasFixTheRbpfWhereTheRobotTrulyIs) {
   s.options.ekf.odometry_noise = s.world.odometry_noise;
   s.options.camera_fixes_rbpf = true;
   Explorer e(s.options, s.world.target, s.cameras, s.world.start_pose_map_robot, 1);
-  sim::Simulator sim(s.world, {}, 3);
-  sim.DrivePath({{{14.0, 1.0}, {}}});
-  const RunLog& log = sim.log();
-  for (const RunLog::MessageRef& r : log.order) {
-    if (r.type == RunLog::MessageType::kOdometry) e.AddOdometry(log.odometry[r.index]);
-    if (r.type == RunLog::MessageType::kLaser) e.AddScan(log.scans[r.index]);
-    if (r.type == RunLog::MessageType::kDetection) e.AddDetection(log.detections[r.index]);
-  }
+  const RunLog log = DriveCorridor(s, 14.0, &e);
   e.Decide();  // flushes the last detections
   const auto& fixes = e.camera_fixes();
   ASSERT_GE(fixes.size(), 5u);
@@ -205,14 +203,7 @@ TEST(ReplayCameraEkf, ReproducesTheRunsEkfAndFollowsMovedFixes) {
   // only over tens of metres).
   s.options.rbpf_fix_floor_m = 0.05;
   Explorer e(s.options, s.world.target, s.cameras, s.world.start_pose_map_robot, 1);
-  sim::Simulator sim(s.world, {}, 3);
-  sim.DrivePath({{{14.0, 1.0}, {}}});
-  const RunLog& log = sim.log();
-  for (const RunLog::MessageRef& r : log.order) {
-    if (r.type == RunLog::MessageType::kOdometry) e.AddOdometry(log.odometry[r.index]);
-    if (r.type == RunLog::MessageType::kLaser) e.AddScan(log.scans[r.index]);
-    if (r.type == RunLog::MessageType::kDetection) e.AddDetection(log.detections[r.index]);
-  }
+  const RunLog log = DriveCorridor(s, 14.0, &e);
   e.Decide();  // flushes the last detections
   const std::vector<EkfPoseFix>& fixes = e.ekf_pose_fixes();
   // One per update, and one at the first scan that initialized the filter.
