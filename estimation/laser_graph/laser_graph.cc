@@ -445,8 +445,9 @@ LaserGraphResult SmoothLaserGraph(const std::vector<Keyframe>& kf, const grid::G
   // 0.13-0.21 m off the truth: nearest-frontier seeds 13 and 24, infogain
   // seeds 23 and 28). Each novel closure needs min_novel_support others
   // whose ends lie within support_radius_m of its own along the trajectory
-  // and whose correction of the filter's relative pose agrees with its own
-  // (pairwise consistency of loop hypotheses, as in Olson 2009, "Recognizing
+  // and that ask for the same correction of their later keyframe, in the map
+  // frame (in the keyframe's own frame the same correction reads differently
+  // at different headings), within support_max_m / support_max_rad (pairwise consistency of loop hypotheses, as in Olson 2009, "Recognizing
   // places using spectrally clustered local matches", and the clusters of
   // Latif, Cadena & Neira 2013, "Robust loop closing over time"). Lone ones
   // are dropped, not turned into agreed ones.
