@@ -447,10 +447,11 @@ LaserGraphResult SmoothLaserGraph(const std::vector<Keyframe>& kf, const grid::G
   // whose ends lie within support_radius_m of its own along the trajectory
   // and that ask for the same correction of their later keyframe, in the map
   // frame (in the keyframe's own frame the same correction reads differently
-  // at different headings), within support_max_m / support_max_rad (pairwise consistency of loop
-  // hypotheses, as in Olson 2009, "Recognizing places using spectrally clustered local matches",
-  // and the clusters of Latif, Cadena & Neira 2013, "Robust loop closing over time"). Lone ones are
-  // dropped, not turned into agreed ones.
+  // at different headings), within support_max_m / support_max_rad:
+  // pairwise consistency of loop hypotheses, as in Olson 2009,
+  // "Recognizing places using spectrally clustered local matches", and the
+  // clusters of Latif, Cadena & Neira 2013, "Robust loop closing over
+  // time". Lone ones are dropped, not turned into agreed ones.
   if (o.min_novel_support > 0) {
     // The correction a closure asks for: how far, in the map frame, keyframe
     // i moves (and turns) when placed by the closure from keyframe j.
