@@ -344,10 +344,11 @@ bool LaserGraphOptions::IsValid(std::string* why) const {
   if (search_m > 5.0 || search_rad > 1.0)
     return fail("search_m must be <= 5 m and search_rad <= 1 rad");
   if (submap_keyframes < 1 || sequential_submap_keyframes < 1 || search_beam_step < 1 ||
-      max_rejection_rounds < 0 || threads < 1 || min_novel_support < 0)
+      max_rejection_rounds < 0 || threads < 1 || min_novel_support < 0 ||
+      max_visits_per_attempt < 1)
     return fail(
-        "submap_keyframes, search_beam_step and threads must be >= 1, max_rejection_rounds and "
-        "min_novel_support >= 0");
+        "submap_keyframes, search_beam_step, threads and max_visits_per_attempt must be >= 1, "
+        "max_rejection_rounds and min_novel_support >= 0");
   std::string m;
   if (!matcher.IsValid(&m)) return fail("matcher: " + m);
   if (!solver.IsValid(&m)) return fail("solver: " + m);
@@ -387,18 +388,27 @@ LaserGraphResult SmoothLaserGraph(const std::vector<Keyframe>& kf, const grid::G
   const double d2 = o.max_loop_distance_m * o.max_loop_distance_m;
   for (int i = 0; i < n; ++i) {
     if (along[i] - last_attempt < o.attempt_spacing_m) continue;
-    int best = -1;
-    double best_d2 = d2;
+    // The nearest earlier keyframe, and with max_visits_per_attempt > 1 the
+    // nearest ones of other visits (at least min_loop_separation_m apart
+    // along the trajectory from every one chosen).
+    std::vector<std::pair<double, int>> near;
     for (int j = 0; j < i && along[i] - along[j] >= o.min_loop_separation_m; ++j) {
       const double dd =
           (kf[i].pose_map_robot.translation() - kf[j].pose_map_robot.translation()).squaredNorm();
-      if (dd < best_d2) {
-        best_d2 = dd;
-        best = j;
-      }
+      if (dd < d2) near.push_back({dd, j});
     }
-    if (best < 0) continue;
-    attempts.push_back({best, i});
+    if (near.empty()) continue;
+    std::sort(near.begin(), near.end());
+    std::vector<int> chosen;
+    for (const auto& [dd, j] : near) {
+      if (static_cast<int>(chosen.size()) >= o.max_visits_per_attempt) break;
+      bool other_visit = true;
+      for (int c : chosen) {
+        other_visit = other_visit && std::abs(along[j] - along[c]) >= o.min_loop_separation_m;
+      }
+      if (other_visit) chosen.push_back(j);
+    }
+    for (int j : chosen) attempts.push_back({j, i});
     last_attempt = along[i];
   }
   r.attempts = static_cast<int>(attempts.size());

@@ -116,6 +116,10 @@ struct LaserGraphOptions {
   double max_loop_distance_m = 5.0;     // between the estimated poses
   double attempt_spacing_m = 2.0;       // along the trajectory, between attempts
   int submap_keyframes = 10;            // keyframes either side of j in its submap
+  // Earlier visits searched per attempt: 1, the nearest keyframe; more, also
+  // the nearest keyframes of other visits of the place (each at least
+  // min_loop_separation_m along the trajectory from the others).
+  int max_visits_per_attempt = 1;
 
   // Correlative search and acceptance.
   double search_m = 1.0;

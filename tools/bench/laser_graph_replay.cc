@@ -6,7 +6,7 @@
 // (--closures also prints each accepted novel closure: where its ends lie
 // along the true path, their errors before and after, and how far its
 // measurement is off the truth. Variant flags for experiments:
-// --keep-agreed, --min-support N, --uniform, --sequential-from-matcher,
+// --keep-agreed, --min-support N, --visits K, --uniform, --sequential-from-matcher,
 // --sequential-scale S, --info-scale S, --loop-sigma-m M, --loop-sigma-rad R,
 // --novel-chi2 C.)
 //
@@ -94,6 +94,7 @@ int main(int argc, char** argv) {
   double sequential_scale = 1.0;  // multiplies the sequential edges' sigmas
   bool from_matcher = false, uniform = false, print_closures = false, keep_agreed = false;
   int min_support = -1;  // -1: default
+  int visits = 1;
   double info_scale = 0.0, loop_sigma_rad = 0.0, loop_sigma_m = 0.0,
          novel_chi2 = 0.0;  // 0: default
   std::vector<std::string> runs;
@@ -107,6 +108,8 @@ int main(int argc, char** argv) {
       info_scale = std::stod(argv[++i]);
     } else if (a == "--loop-sigma-m" && i + 1 < argc) {
       loop_sigma_m = std::stod(argv[++i]);
+    } else if (a == "--visits" && i + 1 < argc) {
+      visits = std::stoi(argv[++i]);
     } else if (a == "--min-support" && i + 1 < argc) {
       min_support = std::stoi(argv[++i]);
     } else if (a == "--keep-agreed") {
@@ -181,6 +184,7 @@ int main(int argc, char** argv) {
       lg.sequential_from_matcher = from_matcher;
       lg.reconsider_agreed = !keep_agreed;
       if (min_support >= 0) lg.min_novel_support = min_support;
+      lg.max_visits_per_attempt = visits;
       if (uniform) lg.sequential = sl::laser_graph::LaserGraphOptions::Sequential::kUniform;
       lg.sequential_sigma_m *= sequential_scale;
       lg.sequential_sigma_per_m *= sequential_scale;
