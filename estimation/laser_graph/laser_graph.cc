@@ -416,7 +416,6 @@ LaserGraphResult SmoothLaserGraph(const std::vector<Keyframe>& kf, const grid::G
   ParallelFor(static_cast<int>(attempts.size()), o.threads,
               [&](int a) { outcomes[a] = Search(kf, along, attempts[a], grid, o); });
   std::vector<LoopClosure> loops;
-  std::vector<Pose2> own;  // per loop, its own measurement
   for (const SearchOutcome& s : outcomes) {
     if (s.matched) {
       // A closure the filter's trajectory already satisfies is one it made
@@ -431,7 +430,7 @@ LaserGraphResult SmoothLaserGraph(const std::vector<Keyframe>& kf, const grid::G
       c.initial_chi2 = EdgeChi2(kf[c.from].pose_map_robot, kf[c.to].pose_map_robot, c.measurement,
                                 c.information);
       c.novel = c.initial_chi2 >= o.min_novel_chi2;
-      own.push_back(c.measurement);
+      c.matched = c.measurement;
       if (!c.novel) {
         c.measurement = Between(kf[c.from].pose_map_robot, kf[c.to].pose_map_robot);
         ++r.agreed;
@@ -474,7 +473,6 @@ LaserGraphResult SmoothLaserGraph(const std::vector<Keyframe>& kf, const grid::G
       correction[l] << placed.x - at.x, placed.y - at.y, NormalizeAngle(placed.yaw - at.yaw);
     }
     std::vector<LoopClosure> kept;
-    std::vector<Pose2> kept_own;
     for (size_t l = 0; l < loops.size(); ++l) {
       const LoopClosure& c = loops[l];
       int support = 0;
@@ -496,10 +494,8 @@ LaserGraphResult SmoothLaserGraph(const std::vector<Keyframe>& kf, const grid::G
         continue;
       }
       kept.push_back(c);
-      kept_own.push_back(own[l]);
     }
     loops = std::move(kept);
-    own = std::move(kept_own);
   }
 
   // Without a novel closure every edge holds the filter's relative pose, so
@@ -577,9 +573,9 @@ LaserGraphResult SmoothLaserGraph(const std::vector<Keyframe>& kf, const grid::G
       for (size_t l = 0; l < loops.size(); ++l) {
         LoopClosure& c = loops[l];
         if (!active[l] || c.novel) continue;
-        const double own_chi2 = EdgeChi2(poses[c.from], poses[c.to], own[l], c.information);
+        const double own_chi2 = EdgeChi2(poses[c.from], poses[c.to], c.matched, c.information);
         if (own_chi2 < c.chi2) {
-          c.measurement = own[l];
+          c.measurement = c.matched;
           c.novel = true;
           c.chi2 = own_chi2;
           --r.agreed;

@@ -173,7 +173,8 @@ struct LaserGraphOptions {
 struct LoopClosure {
   int from = 0;       // the earlier keyframe (j)
   int to = 0;         // the later keyframe (i)
-  Pose2 measurement;  // pose_j^-1 pose_i
+  Pose2 measurement;  // pose_j^-1 pose_i, as the graph holds it (see novel)
+  Pose2 matched;      // pose_j^-1 pose_i as the search found it
   // g2o's (dx, dy, dyaw) error in the frame of the measurement: the search's
   // near-best spread plus loop_sigma_m, and loop_sigma_rad.
   Eigen::Matrix3d information = Eigen::Matrix3d::Identity();
