@@ -118,8 +118,15 @@ struct LaserGraphOptions {
   int submap_keyframes = 10;            // keyframes either side of j in its submap
   // Earlier visits searched per attempt: 1, the nearest keyframe; more, also
   // the nearest keyframes of other visits of the place (each at least
-  // min_loop_separation_m along the trajectory from the others).
-  int max_visits_per_attempt = 1;
+  // min_loop_separation_m along the trajectory from the others). With only
+  // the nearest, a closure ties the late visit to the one drifted stretch
+  // next to it, and the graph cannot tell which of the two chains drifted; a
+  // closure to a third, older visit ties it to the rest of the map too
+  // (the multi-candidate constraint search of Hess et al. 2016 and Olson
+  // 2009 likewise matches against every submap in range, not only the
+  // nearest). 3 is the default: tools/bench/results/exploration.md,
+  // session 12, for what it changes on the hospital runs.
+  int max_visits_per_attempt = 3;
 
   // Correlative search and acceptance.
   double search_m = 1.0;

@@ -6,3 +6,10 @@ sightline_add_test(cli_explore_test cli_explore_test.cc DEPS sightline::cli sigh
 sightline_add_test(cli_report_test cli_report_test.cc DEPS sightline::cli sightline_cli_test_support)
 sightline_add_test(cli_crosscheck_test cli_crosscheck_test.cc DEPS sightline::cli sightline::io sightline_cli_test_support)
 sightline_add_test(cli_report_explore_test cli_report_explore_test.cc DEPS sightline::cli sightline_cli_test_support)
+# The back end's replay tool (built with the benchmarks).
+if(TARGET laser_graph_replay)
+  sightline_add_test(laser_graph_replay_test laser_graph_replay_test.cc DEPS sightline::cli sightline_cli_test_support)
+  add_dependencies(laser_graph_replay_test laser_graph_replay)
+  target_compile_definitions(laser_graph_replay_test PRIVATE
+                             LASER_GRAPH_REPLAY="$<TARGET_FILE:laser_graph_replay>")
+endif()

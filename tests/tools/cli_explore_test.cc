@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "estimation/laser_graph/laser_graph.h"
 #include "tests/support/cli_runner.h"
 #include "tests/support/test_support.h"
 #include "tools/sightline/command.h"
@@ -215,6 +216,8 @@ TEST(CliExplore, LaserGraphReEstimatesTheTrajectoryAndKeepsItsCounts) {
   EXPECT_LT(g["map_error"].get<double>(), 0.5);
   EXPECT_GT(g["max_pose_error_before_m"].get<double>(), 0.0);
   EXPECT_LE(g["agreed"].get<int>(), g["accepted"].get<int>());
+  EXPECT_EQ(g["visits_per_attempt"].get<int>(),
+            laser_graph::LaserGraphOptions{}.max_visits_per_attempt);
   // The cameras again, from the EKF fixed on the corrected trajectory: the
   // same detections; without a novel closure, the run's own cameras.
   EXPECT_TRUE(std::filesystem::exists(out + "/cameras_smoothed.yaml"));
@@ -323,6 +326,11 @@ TEST(CliExplore, UnknownStrategyIsAUsageError) {
                        "--strategy", "random-walk", "--out", testing::ScratchDir() + "/x"});
   EXPECT_EQ(r.code, kExitUsage);
   EXPECT_NE(r.err.find("random-walk"), std::string::npos) << r.err;
+  const testing::CliResult v =
+      testing::RunCli({"explore", "--world", testing::DataPath("worlds/corridor/world.yaml"),
+                       "--laser-graph-visits", "0", "--out", testing::ScratchDir() + "/x"});
+  EXPECT_EQ(v.code, kExitUsage);
+  EXPECT_NE(v.err.find("--laser-graph-visits"), std::string::npos) << v.err;
 }
 
 TEST(CliExplore, MalformedWorldNamesTheFile) {

@@ -1,12 +1,14 @@
 // Offline evaluation of the laser pose-graph back end (estimation/laser_graph)
 // on finished `sightline explore` runs, without running them again.
 //
-//   laser_graph_replay --world W [--up-to-m D] [--closures] RUN_DIR...
+//   laser_graph_replay --world W [--up-to-m D] [--closures] [--visits K] RUN_DIR...
 //
 // (--closures also prints each accepted novel closure: where its ends lie
 // along the true path, their errors before and after, and how far its
-// measurement is off the truth. Variant flags for experiments:
-// --keep-agreed, --min-support N, --visits K, --uniform, --sequential-from-matcher,
+// measurement is off the truth. --visits K: earlier visits searched per
+// attempt, default LaserGraphOptions' (3), as explore's --laser-graph-visits.
+// Variant flags for experiments:
+// --keep-agreed, --min-support N, --uniform, --sequential-from-matcher,
 // --sequential-scale S, --info-scale S, --loop-sigma-m M, --loop-sigma-rad R,
 // --novel-chi2 C.)
 //
@@ -29,6 +31,7 @@
 #include <limits>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -40,6 +43,7 @@
 #include "frontends/io/tum.h"
 #include "frontends/io/world_file.h"
 #include "frontends/sim/simulator.h"
+#include "tools/sightline/explore_setup.h"
 
 namespace sl = sightline;
 
@@ -94,44 +98,77 @@ int main(int argc, char** argv) {
   double sequential_scale = 1.0;  // multiplies the sequential edges' sigmas
   bool from_matcher = false, uniform = false, print_closures = false, keep_agreed = false;
   int min_support = -1;  // -1: default
-  int visits = 1;
+  int visits = sl::laser_graph::LaserGraphOptions{}.max_visits_per_attempt;
   double info_scale = 0.0, loop_sigma_rad = 0.0, loop_sigma_m = 0.0,
          novel_chi2 = 0.0;  // 0: default
   std::vector<std::string> runs;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--world" && i + 1 < argc) {
-      world_file = argv[++i];
-    } else if (a == "--sequential-scale" && i + 1 < argc) {
-      sequential_scale = std::stod(argv[++i]);
-    } else if (a == "--info-scale" && i + 1 < argc) {
-      info_scale = std::stod(argv[++i]);
-    } else if (a == "--loop-sigma-m" && i + 1 < argc) {
-      loop_sigma_m = std::stod(argv[++i]);
-    } else if (a == "--visits" && i + 1 < argc) {
-      visits = std::stoi(argv[++i]);
-    } else if (a == "--min-support" && i + 1 < argc) {
-      min_support = std::stoi(argv[++i]);
-    } else if (a == "--keep-agreed") {
-      keep_agreed = true;
-    } else if (a == "--closures") {
-      print_closures = true;
-    } else if (a == "--uniform") {
-      uniform = true;
-    } else if (a == "--sequential-from-matcher") {
-      from_matcher = true;
-    } else if (a == "--novel-chi2" && i + 1 < argc) {
-      novel_chi2 = std::stod(argv[++i]);
-    } else if (a == "--loop-sigma-rad" && i + 1 < argc) {
-      loop_sigma_rad = std::stod(argv[++i]);
-    } else if (a == "--up-to-m" && i + 1 < argc) {
-      up_to_m = std::stod(argv[++i]);
-    } else {
-      runs.push_back(a);
+  const char* usage =
+      "usage: laser_graph_replay --world W [--up-to-m D] [--closures] [--visits K] RUN_DIR...\n";
+  // A flag's value, or a usage error naming the flag.
+  int arg = 1;
+  const auto value = [&](const std::string& flag) -> double {
+    double v = std::numeric_limits<double>::quiet_NaN();
+    size_t used = 0;
+    try {
+      if (arg + 1 < argc) v = std::stod(argv[arg + 1], &used);
+    } catch (const std::exception&) {
+      used = 0;
     }
+    if (arg + 1 >= argc || used == 0 || argv[arg + 1][used] != '\0' || !std::isfinite(v)) {
+      throw std::invalid_argument(
+          flag + " needs a finite number" +
+          (arg + 1 < argc ? std::string(", not '") + argv[arg + 1] + "'" : ""));
+    }
+    ++arg;
+    return v;
+  };
+  try {
+    for (; arg < argc; ++arg) {
+      const std::string a = argv[arg];
+      if (a == "--world" && arg + 1 < argc) {
+        world_file = argv[++arg];
+      } else if (a == "--sequential-scale") {
+        sequential_scale = value(a);
+      } else if (a == "--info-scale") {
+        info_scale = value(a);
+      } else if (a == "--loop-sigma-m") {
+        loop_sigma_m = value(a);
+      } else if (a == "--visits") {
+        const double v = value(a);
+        if (v < 1 || v != std::floor(v))
+          throw std::invalid_argument("--visits needs an integer >= 1");
+        visits = static_cast<int>(v);
+      } else if (a == "--min-support") {
+        const double v = value(a);
+        if (v < 0 || v != std::floor(v))
+          throw std::invalid_argument("--min-support needs an integer >= 0");
+        min_support = static_cast<int>(v);
+      } else if (a == "--keep-agreed") {
+        keep_agreed = true;
+      } else if (a == "--closures") {
+        print_closures = true;
+      } else if (a == "--uniform") {
+        uniform = true;
+      } else if (a == "--sequential-from-matcher") {
+        from_matcher = true;
+      } else if (a == "--novel-chi2") {
+        novel_chi2 = value(a);
+      } else if (a == "--loop-sigma-rad") {
+        loop_sigma_rad = value(a);
+      } else if (a == "--up-to-m") {
+        up_to_m = value(a);
+      } else if (a.rfind("--", 0) == 0) {
+        throw std::invalid_argument("unknown option " + a);
+      } else {
+        runs.push_back(a);
+      }
+    }
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "laser_graph_replay: " << e.what() << "\n" << usage;
+    return 2;
   }
   if (world_file.empty() || runs.empty()) {
-    std::cerr << "usage: laser_graph_replay --world W [--up-to-m D] [--closures] RUN_DIR...\n";
+    std::cerr << usage;
     return 2;
   }
   try {
@@ -232,7 +269,7 @@ int main(int argc, char** argv) {
       sl::exploration::GroundTruthScore before, after;
       scorer.ScoreMap(sl::laser_graph::RenderMap(kf, poses, rbpf.grid), &before);
       scorer.ScoreMap(sl::laser_graph::RenderMap(kf, g.poses, rbpf.grid), &after);
-      const nlohmann::json out{
+      nlohmann::json out{
           {"run", dir},
           {"strategy", summary["strategy"]},
           {"seed", summary["seed"]},
@@ -250,14 +287,7 @@ int main(int argc, char** argv) {
           {"rms_after_m", Rms(g.poses, true_poses)},
           {"aligned_rms_before_m", AlignedRms(poses, true_poses)},
           {"aligned_rms_after_m", AlignedRms(g.poses, true_poses)},
-          {"attempts", g.attempts},
-          {"accepted", g.accepted},
-          {"agreed", g.agreed},
-          {"refused_score", g.refused_score},
-          {"refused_ambiguous", g.refused_ambiguous},
-          {"refused_reciprocal", g.refused_reciprocal},
-          {"refused_unsupported", g.refused_unsupported},
-          {"rejected_inconsistent", g.rejected_inconsistent},
+          {"visits_per_attempt", lg.max_visits_per_attempt},
           {"wrong_accepted", wrong},
           {"median_accepted_error_m", Median(errs)},
           {"median_accepted_error_rad", Median(yaws)},
@@ -268,6 +298,7 @@ int main(int argc, char** argv) {
             {"iterations", g.solve.iterations},
             {"initial_cost", g.solve.initial_cost},
             {"final_cost", g.solve.final_cost}}}};
+      out.update(sl::cli::LaserGraphCounts(g));
       std::cout << out.dump() << std::endl;
     }
   } catch (const std::exception& e) {

@@ -42,6 +42,7 @@ struct ExploreArgs {
   std::string camera_fixes = "off";
   bool laser_graph = true;
   double laser_graph_at_m = 0.0;  // > 0: also the back end on the run up to this distance
+  int laser_graph_visits = laser_graph::LaserGraphOptions{}.max_visits_per_attempt;
   exploration::ExplorerOptions options;
   exploration::LoopOptions loop;
 };
@@ -88,7 +89,7 @@ void WriteCameras(const World& world, const camnet::CameraNetworkEkf& ekf,
 nlohmann::json BackEnd(const World& world, const std::vector<camnet::NetworkCamera>& cameras,
                        const RunLog& log, const exploration::Explorer& explorer,
                        const exploration::ExplorerOptions& o, const std::filesystem::path& out,
-                       const std::string& suffix, double up_to_m) {
+                       const std::string& suffix, double up_to_m, int visits_per_attempt) {
   // The time the robot reached 'up_to_m' along its true path.
   double until_s = std::numeric_limits<double>::infinity();
   double along = 0.0;
@@ -115,6 +116,7 @@ nlohmann::json BackEnd(const World& world, const std::vector<camnet::NetworkCame
   }
   laser_graph::LaserGraphOptions lg;
   lg.matcher = o.rbpf.matcher;
+  lg.max_visits_per_attempt = visits_per_attempt;
   lg.threads = o.rbpf.threads > 0
                    ? o.rbpf.threads
                    : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
@@ -164,28 +166,24 @@ nlohmann::json BackEnd(const World& world, const std::vector<camnet::NetworkCame
   const std::string cameras_file = (out / ("cameras" + suffix + ".yaml")).string();
   WriteCameras(world, ekf, cameras_file);
 
-  return {{"up_to_m", std::isfinite(up_to_m) ? nlohmann::json(up_to_m) : nlohmann::json(nullptr)},
-          {"keyframes", keyframes.size()},
-          {"attempts", g.attempts},
-          {"accepted", g.accepted},
-          {"agreed", g.agreed},
-          {"refused_score", g.refused_score},
-          {"refused_ambiguous", g.refused_ambiguous},
-          {"refused_reciprocal", g.refused_reciprocal},
-          {"refused_unsupported", g.refused_unsupported},
-          {"rejected_inconsistent", g.rejected_inconsistent},
-          {"map_error", ms.map_error},
-          {"explored_fraction", ms.explored_fraction},
-          {"max_pose_error_m", max_error},
-          {"max_pose_error_before_m", max_error_before},
-          {"cameras_mapped", cs.cameras_mapped},
-          {"camera_median_error_m", cs.camera_median_error_m},
-          {"camera_median_error_deg", cs.camera_median_error_rad * 180.0 / M_PI},
-          {"seconds", g.seconds},
-          {"camera_replay_seconds", replay_s},
-          {"map", map_file},
-          {"trajectory", trajectory_file},
-          {"cameras", cameras_file}};
+  nlohmann::json block = LaserGraphCounts(g);
+  block.update(
+      {{"up_to_m", std::isfinite(up_to_m) ? nlohmann::json(up_to_m) : nlohmann::json(nullptr)},
+       {"keyframes", keyframes.size()},
+       {"visits_per_attempt", lg.max_visits_per_attempt},
+       {"map_error", ms.map_error},
+       {"explored_fraction", ms.explored_fraction},
+       {"max_pose_error_m", max_error},
+       {"max_pose_error_before_m", max_error_before},
+       {"cameras_mapped", cs.cameras_mapped},
+       {"camera_median_error_m", cs.camera_median_error_m},
+       {"camera_median_error_deg", cs.camera_median_error_rad * 180.0 / M_PI},
+       {"seconds", g.seconds},
+       {"camera_replay_seconds", replay_s},
+       {"map", map_file},
+       {"trajectory", trajectory_file},
+       {"cameras", cameras_file}});
+  return block;
 }
 
 int RunExplore(ExploreArgs args) {
@@ -311,10 +309,10 @@ int RunExplore(ExploreArgs args) {
   if (args.laser_graph && !interrupted && explorer.rbpf().initialized()) {
     try {
       laser_graph_json = BackEnd(world, cameras, log, explorer, o, out, "_smoothed",
-                                 std::numeric_limits<double>::infinity());
+                                 std::numeric_limits<double>::infinity(), args.laser_graph_visits);
       if (args.laser_graph_at_m > 0.0) {
-        laser_graph_at_json =
-            BackEnd(world, cameras, log, explorer, o, out, "_smoothed_at", args.laser_graph_at_m);
+        laser_graph_at_json = BackEnd(world, cameras, log, explorer, o, out, "_smoothed_at",
+                                      args.laser_graph_at_m, args.laser_graph_visits);
       }
     } catch (const std::exception& e) {
       // The run's own results stay; the back end's failure is reported.
@@ -492,6 +490,12 @@ void AddExploreCommand(CLI::App* app, CommandRunner* selected) {
                  "(m; for comparisons at equal distance): *_smoothed_at files, summary.json "
                  "laser_graph_at")
       ->check(FiniteNumber(0.0, true));
+  ex->add_option("--laser-graph-visits", args->laser_graph_visits,
+                 "earlier visits of a place the back end matches each loop-closure attempt "
+                 "against (the nearest keyframe of each, at least 10 m apart along the "
+                 "trajectory); 1 searches only the nearest keyframe")
+      ->check(CLI::Range(1, 10))
+      ->capture_default_str();
   ex->add_option("--camera-fixes", args->camera_fixes,
                  "on: detections of mapped cameras fix the RBPF's pose (the robot pose each "
                  "detection implies, from the camera EKF); off: the laser alone localizes")

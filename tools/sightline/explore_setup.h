@@ -4,9 +4,11 @@
 #ifndef SIGHTLINE_TOOLS_SIGHTLINE_EXPLORE_SETUP_H_
 #define SIGHTLINE_TOOLS_SIGHTLINE_EXPLORE_SETUP_H_
 
+#include <nlohmann/json.hpp>
 #include <vector>
 
 #include "estimation/camnet/camera_network_ekf.h"
+#include "estimation/laser_graph/laser_graph.h"
 #include "exploration/explorer/explorer.h"
 #include "frontends/sensors/world.h"
 
@@ -31,6 +33,21 @@ inline void ConfigureExplorerForWorld(const World& world, exploration::ExplorerO
 // The world's cameras as the network EKF knows them.
 inline std::vector<camnet::NetworkCamera> NetworkCameras(const World& world) {
   return exploration::NetworkCamerasOf(world);
+}
+
+// The back end's loop-closure counts, as summary.json's laser_graph block
+// and laser_graph_replay print them ('attempts' is the sum of the others
+// but 'agreed', which counts the accepted closures the filter had already
+// made).
+inline nlohmann::json LaserGraphCounts(const laser_graph::LaserGraphResult& g) {
+  return {{"attempts", g.attempts},
+          {"accepted", g.accepted},
+          {"agreed", g.agreed},
+          {"refused_score", g.refused_score},
+          {"refused_ambiguous", g.refused_ambiguous},
+          {"refused_reciprocal", g.refused_reciprocal},
+          {"refused_unsupported", g.refused_unsupported},
+          {"rejected_inconsistent", g.rejected_inconsistent}};
 }
 
 }  // namespace sightline::cli

@@ -102,12 +102,14 @@ TEST(LaserGraph, TheTrueTrajectoryClosesItsLoopAndStaysPut) {
   // its relative pose and the solution is the input, exactly.
   EXPECT_EQ(r.agreed, r.accepted);
   EXPECT_LT(e.max_m, 1e-6);
-  // Searching up to three earlier visits per attempt finds more closures,
-  // all of them right again.
-  LaserGraphOptions visits;
-  visits.max_visits_per_attempt = 3;
-  const LaserGraphResult v = SmoothLaserGraph(kf, grid::GridOptions(), visits);
-  EXPECT_GT(v.attempts, r.attempts);
+  // Searching only the nearest earlier visit per attempt (the default
+  // searches three) makes fewer attempts, and is right again.
+  ASSERT_EQ(LaserGraphOptions().max_visits_per_attempt, 3);
+  LaserGraphOptions nearest;
+  nearest.max_visits_per_attempt = 1;
+  const LaserGraphResult v = SmoothLaserGraph(kf, grid::GridOptions(), nearest);
+  EXPECT_LT(v.attempts, r.attempts);
+  EXPECT_GE(v.accepted, 2);
   EXPECT_EQ(v.agreed, v.accepted);
   EXPECT_LT(ErrorsAgainst(kf, v.poses).max_m, 1e-6);
 }
