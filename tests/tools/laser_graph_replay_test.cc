@@ -119,6 +119,9 @@ TEST(LaserGraphReplay, BadArgumentsAreUsageErrorsNamingTheFlag) {
   r = RunReplay("--world " + world + " --info-scale");
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("--info-scale"), std::string::npos) << r.err;
+  r = RunReplay(run + " --world");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--world needs a world file"), std::string::npos) << r.err;
   r = RunReplay("--world " + world + " --no-such-flag " + run);
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("unknown option --no-such-flag"), std::string::npos) << r.err;

@@ -125,7 +125,8 @@ int main(int argc, char** argv) {
   try {
     for (; arg < argc; ++arg) {
       const std::string a = argv[arg];
-      if (a == "--world" && arg + 1 < argc) {
+      if (a == "--world") {
+        if (arg + 1 >= argc) throw std::invalid_argument("--world needs a world file");
         world_file = argv[++arg];
       } else if (a == "--sequential-scale") {
         sequential_scale = value(a);
