@@ -229,6 +229,13 @@ TEST_F(StrategiesReportTest, PairedAgainstTheBaselineAtComparableDistance) {
   }
   const std::string md = ReadText(File("report.md"));
   EXPECT_NE(md.find("## Against nearest-frontier at comparable distance"), std::string::npos);
+  // Each paired cell carries its significance: 2 seeds, so the sign test's
+  // p is 1, 0.75 or 0.25.
+  const size_t sign = md.find(", sign test p = ");
+  ASSERT_NE(sign, std::string::npos) << md;
+  const std::string p_text = md.substr(sign + 16, 5);
+  EXPECT_TRUE(p_text == "1.000" || p_text == "0.750" || p_text == "0.250") << p_text;
+  EXPECT_NE(md.find(", Wilcoxon z = ", sign), std::string::npos);
   EXPECT_NE(md.find("alpha: infogain 0.25 (each strategy's default)"), std::string::npos);
   const nlohmann::json p = nlohmann::json::parse(ReadText(File("suite.json")))["parameters"];
   EXPECT_TRUE(p["alpha"].is_null());

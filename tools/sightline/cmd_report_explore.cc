@@ -501,11 +501,19 @@ std::string PairedMarkdown(const Table& paired) {
         r.push_back("–");
         continue;
       }
+      const int untied = static_cast<int>(
+          std::count_if(diff.begin(), diff.end(), [](double v) { return v != 0.0; }));
+      std::vector<double> loss = diff;  // negative where the strategy is better
+      if (higher_better) {
+        for (double& v : loss) v = -v;
+      }
       r.push_back(Fmt(report::Summarize(base).mean, format) + " / " +
                   Fmt(report::Summarize(other).mean, format) + " (" +
                   report::PlusMinus(report::Summarize(diff), format) + "); " +
                   (higher_better ? "higher" : "lower") + " on " + I(better) + " of " +
-                  I(static_cast<long long>(diff.size())));
+                  I(static_cast<long long>(diff.size())) +
+                  ", sign test p = " + Fmt(report::SignTestP(better, untied), "%.3f") +
+                  ", Wilcoxon z = " + Fmt(report::WilcoxonZ(loss), "%.2f"));
     }
     r.insert(r.begin() + 2, I(seeds));
     rows.push_back(r);
@@ -575,7 +583,10 @@ void RenderStrategies(const nlohmann::json& p, const Table& trials, const Table&
           "in all: that run's final state against the other's last decision at or below that "
           "distance, so driving farther is neither charged nor credited. Each cell: the "
           "baseline's mean / the strategy's mean (the mean paired difference ± its standard "
-          "error); on how many seeds the strategy is lower (explored: higher). Camera errors "
+          "error); on how many seeds the strategy is lower (explored: higher), with the one-sided "
+          "sign test's p (the chance of that many or more better seeds among the untied ones "
+          "if neither strategy were better) and the Wilcoxon signed-rank z (positive when the "
+          "strategy is better; |z| > 1.64 is one-sided 5 %). Camera errors "
           "over the seeds where both runs had mapped a camera. Per seed: `paired.csv`.\n\n"
        << PairedMarkdown(paired) << "\n";
   }

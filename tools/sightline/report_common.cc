@@ -1,5 +1,7 @@
 #include "tools/sightline/report_common.h"
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -99,6 +101,42 @@ Stat Summarize(const std::vector<double>& v) {
 
 std::string PlusMinus(const Stat& s, const char* format) {
   return Fmt(s.mean, format) + " ± " + Fmt(s.se, format);
+}
+
+double SignTestP(int better, int n) {
+  if (n <= 0) return 1.0;
+  // C(n, k) / 2^n by logs (n is the number of seeds, but may be large).
+  double p = 0.0;
+  for (int k = std::max(0, better); k <= n; ++k) {
+    p += std::exp(std::lgamma(n + 1.0) - std::lgamma(k + 1.0) - std::lgamma(n - k + 1.0) -
+                  n * std::log(2.0));
+  }
+  return std::min(1.0, p);
+}
+
+double WilcoxonZ(const std::vector<double>& d) {
+  std::vector<double> nz;
+  for (double v : d) {
+    if (v != 0.0) nz.push_back(v);
+  }
+  const size_t n = nz.size();
+  if (n == 0) return 0.0;
+  std::vector<size_t> order(n);
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(),
+            [&](size_t a, size_t b) { return std::abs(nz[a]) < std::abs(nz[b]); });
+  double w = 0.0;
+  for (size_t i = 0; i < n;) {
+    size_t j = i;
+    while (j + 1 < n && std::abs(nz[order[j + 1]]) == std::abs(nz[order[i]])) ++j;
+    const double rank = 0.5 * static_cast<double>(i + j) + 1.0;  // mean of ranks i+1..j+1
+    for (size_t k = i; k <= j; ++k) {
+      if (nz[order[k]] < 0.0) w += rank;
+    }
+    i = j + 1;
+  }
+  const double m = static_cast<double>(n);
+  return (w - m * (m + 1.0) / 4.0) / std::sqrt(m * (m + 1.0) * (2.0 * m + 1.0) / 24.0);
 }
 
 std::string MarkdownTable(const std::vector<std::string>& header,

@@ -67,6 +67,19 @@ struct Stat {
 Stat Summarize(const std::vector<double>& v);
 std::string PlusMinus(const Stat& s, const char* format);  // "mean ± se"
 
+// Paired comparisons over seeds, distribution-free (Conover, Practical
+// Nonparametric Statistics, 3rd ed., Sec. 3.4 and 5.7).
+// The one-sided sign test: the probability of 'better' or more of 'n'
+// untied pairs favouring one side if each were a fair coin,
+// sum_{k >= better} C(n, k) / 2^n (1 for n = 0).
+double SignTestP(int better, int n);
+// The Wilcoxon signed-rank statistic's normal approximation for paired
+// differences 'd' (zeros dropped, tied |d| given their mean rank): z =
+// (W - n(n+1)/4) / sqrt(n(n+1)(2n+1)/24), W the rank sum of the negative
+// differences, so z > 0 when the differences lean negative. 0 without
+// nonzero differences.
+double WilcoxonZ(const std::vector<double>& d);
+
 std::string MarkdownTable(const std::vector<std::string>& header,
                           const std::vector<std::vector<std::string>>& rows);
 
