@@ -7,6 +7,7 @@ sightline_add_test(cli_report_test cli_report_test.cc DEPS sightline::cli sightl
 sightline_add_test(cli_crosscheck_test cli_crosscheck_test.cc DEPS sightline::cli sightline::io sightline_cli_test_support)
 sightline_add_test(cli_report_explore_test cli_report_explore_test.cc DEPS sightline::cli sightline_cli_test_support)
 sightline_add_test(report_stats_test report_stats_test.cc DEPS sightline::cli)
+sightline_add_test(cli_backend_test cli_backend_test.cc DEPS sightline::cli sightline::io sightline_cli_test_support)
 # The back end's replay tool (built with the benchmarks).
 if(TARGET laser_graph_replay)
   sightline_add_test(laser_graph_replay_test laser_graph_replay_test.cc DEPS sightline::cli sightline_cli_test_support)

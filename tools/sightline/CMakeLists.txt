@@ -15,6 +15,8 @@ sightline_add_library(cli
     cmd_posegraph.cc
     cmd_crosscheck.cc
     cmd_explore.cc
+    backend.cc
+    cmd_backend.cc
     cmd_report.cc
     cmd_report_explore.cc
     report_common.cc

@@ -2,7 +2,6 @@
 // simulator -> RBPF + camera EKF -> strategy -> path -> simulator, through the
 // same Explorer API a robot driver uses (exploration/explorer/explorer.h).
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <csignal>
 #include <filesystem>
@@ -10,15 +9,15 @@
 #include <iostream>
 #include <limits>
 #include <nlohmann/json.hpp>
-#include <thread>
 
 #include "estimation/laser_graph/laser_graph.h"
 #include "exploration/explorer/exploration_loop.h"
-#include "frontends/io/cameras_yaml.h"
+#include "frontends/io/carmen.h"
 #include "frontends/io/map_server.h"
 #include "frontends/io/text_io.h"
 #include "frontends/io/tum.h"
 #include "frontends/io/world_file.h"
+#include "tools/sightline/backend.h"
 #include "tools/sightline/command.h"
 #include "tools/sightline/explore_setup.h"
 #include "tools/sightline/progress.h"
@@ -43,6 +42,7 @@ struct ExploreArgs {
   bool laser_graph = true;
   double laser_graph_at_m = 0.0;  // > 0: also the back end on the run up to this distance
   int laser_graph_visits = laser_graph::LaserGraphOptions{}.max_visits_per_attempt;
+  bool save_log = false;
   exploration::ExplorerOptions options;
   exploration::LoopOptions loop;
 };
@@ -52,138 +52,6 @@ std::string Csv(const std::string& s) {
   std::string q = "\"";
   for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
   return q + "\"";
-}
-
-// The world's cameras as 'ekf' estimates them, in the calibrate format
-// (unmapped cameras unseen).
-void WriteCameras(const World& world, const camnet::CameraNetworkEkf& ekf,
-                  const std::string& path) {
-  std::vector<io::CameraRecord> records;
-  for (const CameraSpec& c : world.cameras) {
-    io::CameraRecord r;
-    r.camera = c;
-    r.seen = ekf.IsMapped(c.id);
-    if (r.seen) {
-      r.camera.pose_map_camera = ekf.camera_pose(c.id);
-      r.covariance = ekf.camera_covariance(c.id);
-      r.num_detections = ekf.num_detections(c.id);
-    }
-    records.push_back(r);
-  }
-  io::WriteCamerasYaml(records, path);
-}
-
-// The laser pose-graph back end (estimation/laser_graph) over the best
-// particle's keyframes up to the time the robot had travelled 'up_to_m':
-// re-estimates the trajectory with the loop closures the filter missed and
-// re-renders the map from it, then runs the camera EKF again over the run
-// log (ReplayCameraEkf) with the RBPF's pose fixes moved by the back end's
-// correction at their keyframe, so the cameras follow the corrected
-// trajectory; without a novel closure that is the run's own EKF. Writes
-// map<suffix>.yaml, trajectory<suffix>.tum and cameras<suffix>.yaml; returns
-// summary.json's laser_graph block. (Re-estimating the cameras in batch
-// given this trajectory instead, the run-log smoother with it as the motion
-// input, was tried and was worse, 0.14 m median against the EKF's 0.035 m on
-// nearest-frontier seed 25: the motion chain alone lets the trajectory drift
-// away from the map frame the RBPF's absolute fixes hold it in.)
-nlohmann::json BackEnd(const World& world, const std::vector<camnet::NetworkCamera>& cameras,
-                       const RunLog& log, const exploration::Explorer& explorer,
-                       const exploration::ExplorerOptions& o, const std::filesystem::path& out,
-                       const std::string& suffix, double up_to_m, int visits_per_attempt) {
-  // The time the robot reached 'up_to_m' along its true path.
-  double until_s = std::numeric_limits<double>::infinity();
-  double along = 0.0;
-  for (size_t i = 1; i < log.true_poses.size() && std::isfinite(up_to_m); ++i) {
-    along += (log.true_poses[i].pose_map_robot.translation() -
-              log.true_poses[i - 1].pose_map_robot.translation())
-                 .norm();
-    if (along >= up_to_m) {
-      until_s = log.true_poses[i].time_s;
-      break;
-    }
-  }
-  std::vector<laser_graph::Keyframe> keyframes;
-  size_t next_scan = 0;
-  for (const rbpf::TrajectoryNode& n :
-       explorer.rbpf().Trajectory(explorer.rbpf().BestParticleIndex())) {
-    if (n.time_s > until_s) break;
-    while (next_scan < log.scans.size() && log.scans[next_scan].time_s < n.time_s - 1e-9)
-      ++next_scan;
-    if (next_scan == log.scans.size()) break;
-    if (std::abs(log.scans[next_scan].time_s - n.time_s) > 1e-9) continue;  // not a scan update
-    if (!keyframes.empty() && keyframes.back().scan == &log.scans[next_scan]) continue;
-    keyframes.push_back({n.time_s, n.pose, &log.scans[next_scan]});
-  }
-  laser_graph::LaserGraphOptions lg;
-  lg.matcher = o.rbpf.matcher;
-  lg.max_visits_per_attempt = visits_per_attempt;
-  lg.threads = o.rbpf.threads > 0
-                   ? o.rbpf.threads
-                   : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
-  const laser_graph::LaserGraphResult g = laser_graph::SmoothLaserGraph(keyframes, o.rbpf.grid, lg);
-  const grid::OccupancyGrid smoothed = laser_graph::RenderMap(keyframes, g.poses, o.rbpf.grid);
-  const std::string map_file = (out / ("map" + suffix + ".yaml")).string();
-  const std::string trajectory_file = (out / ("trajectory" + suffix + ".tum")).string();
-  io::WriteMapServer(smoothed.ToOccupancyMap(), map_file);
-  std::vector<io::StampedPose2> traj;
-  double max_error = 0.0, max_error_before = 0.0;
-  size_t t = 0;
-  for (size_t k = 0; k < keyframes.size(); ++k) {
-    traj.push_back({keyframes[k].time_s, g.poses[k]});
-    while (t + 1 < log.true_poses.size() && log.true_poses[t + 1].time_s <= keyframes[k].time_s)
-      ++t;
-    if (log.true_poses.empty()) continue;
-    const Eigen::Vector2d p = log.true_poses[t].pose_map_robot.translation();
-    max_error = std::max(max_error, (g.poses[k].translation() - p).norm());
-    max_error_before =
-        std::max(max_error_before, (keyframes[k].pose_map_robot.translation() - p).norm());
-  }
-  io::WriteTumTrajectory2d(traj, trajectory_file);
-  const exploration::TruthScorer scorer(world);
-  exploration::GroundTruthScore ms;
-  scorer.ScoreMap(smoothed, &ms);
-
-  // The EKF's robot-pose fixes moved by the correction of the keyframe at
-  // their update (the map-frame transform taking the filter's keyframe pose
-  // to the solution's; a fix without its own keyframe takes the last one's).
-  std::vector<exploration::EkfPoseFix> fixes = explorer.ekf_pose_fixes();
-  size_t k = 0;
-  Pose2 correction;  // identity
-  for (exploration::EkfPoseFix& f : fixes) {
-    while (k < keyframes.size() && keyframes[k].time_s <= f.time_s) {
-      correction = g.poses[k] * keyframes[k].pose_map_robot.Inverse();
-      ++k;
-    }
-    f.pose_map_robot = correction * f.pose_map_robot;
-  }
-  const auto replay_start = std::chrono::steady_clock::now();
-  const camnet::CameraNetworkEkf ekf = exploration::ReplayCameraEkf(
-      o, world.target, cameras, world.start_pose_map_robot, log, fixes, until_s);
-  const double replay_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - replay_start).count();
-  exploration::GroundTruthScore cs;
-  scorer.ScoreCameras(ekf, &cs);
-  const std::string cameras_file = (out / ("cameras" + suffix + ".yaml")).string();
-  WriteCameras(world, ekf, cameras_file);
-
-  nlohmann::json block = LaserGraphCounts(g);
-  block.update(
-      {{"up_to_m", std::isfinite(up_to_m) ? nlohmann::json(up_to_m) : nlohmann::json(nullptr)},
-       {"keyframes", keyframes.size()},
-       {"visits_per_attempt", lg.max_visits_per_attempt},
-       {"map_error", ms.map_error},
-       {"explored_fraction", ms.explored_fraction},
-       {"max_pose_error_m", max_error},
-       {"max_pose_error_before_m", max_error_before},
-       {"cameras_mapped", cs.cameras_mapped},
-       {"camera_median_error_m", cs.camera_median_error_m},
-       {"camera_median_error_deg", cs.camera_median_error_rad * 180.0 / M_PI},
-       {"seconds", g.seconds},
-       {"camera_replay_seconds", replay_s},
-       {"map", map_file},
-       {"trajectory", trajectory_file},
-       {"cameras", cameras_file}});
-  return block;
 }
 
 int RunExplore(ExploreArgs args) {
@@ -285,18 +153,34 @@ int RunExplore(ExploreArgs args) {
   std::vector<io::StampedPose2> truth;
   for (const TruePose& p : log.true_poses) truth.push_back({p.time_s, p.pose_map_robot});
   io::WriteTumTrajectory2d(truth, (out / "trajectory_true.tum").string());
+  std::vector<io::StampedPose2> estimated;  // the best particle's trajectory at its updates
   if (explorer.rbpf().initialized()) {
-    std::vector<io::StampedPose2> est;
     for (const rbpf::TrajectoryNode& n :
          explorer.rbpf().Trajectory(explorer.rbpf().BestParticleIndex())) {
-      est.push_back({n.time_s, n.pose});
+      estimated.push_back({n.time_s, n.pose});
     }
-    io::WriteTumTrajectory2d(est, (out / "trajectory_estimated.tum").string());
+    io::WriteTumTrajectory2d(estimated, (out / "trajectory_estimated.tum").string());
     io::WriteMapServer(explorer.BestMap().ToOccupancyMap(), (out / "map.yaml").string());
   }
   WriteCameras(world, explorer.ekf(), (out / "cameras.yaml").string());
+  // What `sightline backend` needs to run the back end again offline: the
+  // whole run log and the camera EKF's pose fixes (with the estimated
+  // trajectory above).
+  nlohmann::json saved_log = nullptr;
+  if (args.save_log) {
+    try {
+      const std::string log_file = (out / "run.log.gz").string();
+      const std::string fixes_file = (out / "ekf_pose_fixes.txt").string();
+      io::WriteCarmenLog(log, log_file);
+      WriteEkfPoseFixes(explorer.ekf_pose_fixes(), fixes_file);
+      saved_log = {{"log", log_file}, {"ekf_pose_fixes", fixes_file}};
+    } catch (const std::exception& e) {
+      saved_log = {{"error", e.what()}};
+      if (error.empty()) error = std::string("saving the run log: ") + e.what();
+    }
+  }
 
-  // The laser pose-graph back end (BackEnd above), at the end and, if
+  // The laser pose-graph back end (RunBackEnd, backend.h), at the end and, if
   // asked, on the run up to a given distance.
   nlohmann::json laser_graph_json = nullptr, laser_graph_at_json = nullptr;
   // Not after Ctrl-C: the user asked to stop, and the back end takes tens of
@@ -308,11 +192,14 @@ int RunExplore(ExploreArgs args) {
   }
   if (args.laser_graph && !interrupted && explorer.rbpf().initialized()) {
     try {
-      laser_graph_json = BackEnd(world, cameras, log, explorer, o, out, "_smoothed",
-                                 std::numeric_limits<double>::infinity(), args.laser_graph_visits);
+      const std::vector<exploration::EkfPoseFix>& fixes = explorer.ekf_pose_fixes();
+      laser_graph_json = RunBackEnd(world, o, log, estimated, fixes, out, "_smoothed",
+                                    std::numeric_limits<double>::infinity(),
+                                    args.laser_graph_visits, o.rbpf.threads);
       if (args.laser_graph_at_m > 0.0) {
-        laser_graph_at_json = BackEnd(world, cameras, log, explorer, o, out, "_smoothed_at",
-                                      args.laser_graph_at_m, args.laser_graph_visits);
+        laser_graph_at_json =
+            RunBackEnd(world, o, log, estimated, fixes, out, "_smoothed_at", args.laser_graph_at_m,
+                       args.laser_graph_visits, o.rbpf.threads);
       }
     } catch (const std::exception& e) {
       // The run's own results stay; the back end's failure is reported.
@@ -386,6 +273,7 @@ int RunExplore(ExploreArgs args) {
       {"detection_updates", explorer.detection_outcomes()},
       {"laser_graph", laser_graph_json},
       {"laser_graph_at", laser_graph_at_json},
+      {"saved_log", saved_log},
       {"files",
        {{"map", (out / "map.yaml").string()},
         {"decisions", (out / "decisions.csv").string()},
@@ -496,6 +384,11 @@ void AddExploreCommand(CLI::App* app, CommandRunner* selected) {
                  "trajectory); 1 searches only the nearest keyframe")
       ->check(CLI::Range(1, 10))
       ->capture_default_str();
+  ex->add_flag("--save-log", args->save_log,
+               "also write run.log.gz (the whole simulated run: odometry, scans, detections, "
+               "truth; a CARMEN run log that slam, calibrate and crosscheck read) and "
+               "ekf_pose_fixes.txt, from which `sightline backend` runs the back end again "
+               "offline; summary.json saved_log");
   ex->add_option("--camera-fixes", args->camera_fixes,
                  "on: detections of mapped cameras fix the RBPF's pose (the robot pose each "
                  "detection implies, from the camera EKF); off: the laser alone localizes")

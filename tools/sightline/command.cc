@@ -46,6 +46,7 @@ int RunSightline(int argc, char** argv) {
   AddPosegraphCommand(&app, &selected);
   AddCrosscheckCommand(&app, &selected);
   AddExploreCommand(&app, &selected);
+  AddBackendCommand(&app, &selected);
   AddReportCommand(&app, &selected);
   try {
     app.parse(argc, argv);

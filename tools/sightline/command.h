@@ -36,6 +36,7 @@ void AddIntrinsicsCommand(CLI::App* app, CommandRunner* selected);
 void AddPosegraphCommand(CLI::App* app, CommandRunner* selected);
 void AddCrosscheckCommand(CLI::App* app, CommandRunner* selected);
 void AddExploreCommand(CLI::App* app, CommandRunner* selected);
+void AddBackendCommand(CLI::App* app, CommandRunner* selected);
 void AddReportCommand(CLI::App* app, CommandRunner* selected);
 
 // Option checks CLI11's ranges miss: NaN passes CLI::PositiveNumber (every
