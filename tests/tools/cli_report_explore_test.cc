@@ -16,6 +16,7 @@
 #include <sstream>
 #include <tuple>
 
+#include "frontends/io/text_io.h"
 #include "tests/support/cli_runner.h"
 #include "tests/support/report_files.h"
 #include "tests/support/test_support.h"
@@ -243,6 +244,84 @@ TEST_F(StrategiesReportTest, PairedAgainstTheBaselineAtComparableDistance) {
   EXPECT_EQ(p["baseline"], "nearest-frontier");
 }
 
+// The same pairs with the laser pose-graph back end, on the trials saved
+// under runs/: each cell is what `sightline backend` gives on that saved run
+// (the shorter run on the whole of it, the other up to compared_at_m).
+TEST_F(StrategiesReportTest, PairedWithTheBackEndOfTheSavedTrials) {
+  ASSERT_EQ(result_->code, 0) << result_->err;
+  const Csv trials = ReadCsv(File("trials.csv"));
+  const Csv paired = ReadCsv(File("paired.csv"));
+  ASSERT_EQ(paired.rows.size(), 2u);
+  const auto total = [&](const std::string& strategy, const std::string& seed) {
+    for (size_t i = 0; i < trials.rows.size(); ++i)
+      if (trials.rows[i].at("strategy") == strategy && trials.rows[i].at("seed") == seed)
+        return trials.Num(i, "distance_m");
+    ADD_FAILURE() << strategy << " " << seed;
+    return 0.0;
+  };
+  for (size_t k = 0; k < paired.rows.size(); ++k) {
+    const std::string seed = paired.rows[k].at("seed");
+    SCOPED_TRACE("seed " + seed);
+    for (const auto& [prefix, strategy, other] :
+         {std::make_tuple(std::string("baseline_"), std::string("nearest-frontier"),
+                          std::string("infogain")),
+          std::make_tuple(std::string(""), std::string("infogain"),
+                          std::string("nearest-frontier"))}) {
+      const std::string cell = paired.rows[k].at(prefix + "backend_map_error");
+      ASSERT_FALSE(cell.empty());
+      const double map_error = paired.Num(k, prefix + "backend_map_error");
+      EXPECT_GT(map_error, 0.0);
+      EXPECT_LT(map_error, 1.0);
+      const std::string run = File("runs/corridor_" + strategy + "_" + seed);
+      EXPECT_TRUE(fs::exists(run + "/run.log.gz"));
+      EXPECT_TRUE(fs::exists(run + "/map_smoothed_vs_" + other + ".yaml"));
+      // The shorter run on the whole of it, the other at the pair's distance.
+      const std::string d = paired.rows[k].at("compared_at_m");
+      const bool shorter = total(strategy, seed) <= paired.Num(k, "compared_at_m") * (1 + 1e-5);
+      std::vector<std::string> args = {"backend",
+                                       "--run",
+                                       run,
+                                       "--threads",
+                                       "1",
+                                       "--out",
+                                       testing::ScratchDir() + "/again_" + strategy + seed};
+      if (!shorter) args.insert(args.end(), {"--at", d});
+      const Result r = RunCli(args);
+      ASSERT_EQ(r.code, 0) << r.err;
+      const nlohmann::json b = nlohmann::json::parse(r.out)["laser_graph"];
+      EXPECT_EQ(cell, io::FormatShort(b["map_error"].get<double>()));
+      if (!paired.rows[k].at(prefix + "backend_camera_median_error_m").empty()) {
+        EXPECT_EQ(paired.rows[k].at(prefix + "backend_camera_median_error_m"),
+                  io::FormatShort(b["camera_median_error_m"].get<double>()));
+      }
+    }
+  }
+  const std::string md = ReadText(File("report.md"));
+  const size_t section = md.find("### The same pairs with the laser pose-graph back end");
+  ASSERT_NE(section, std::string::npos) << md;
+  EXPECT_NE(md.find("| corridor | infogain | 2 |", section), std::string::npos) << md;
+  EXPECT_EQ(md.find("Pairs without the back end"), std::string::npos);
+  EXPECT_EQ(nlohmann::json::parse(ReadText(File("suite.json")))["parameters"]["laser_graph"], true);
+}
+
+TEST(StrategiesReport, WithoutTheBackEndNothingIsSavedAndItsColumnsStayEmpty) {
+  setenv("SIGHTLINE_DATA_DIR", testing::DataPath("").c_str(), 1);
+  const std::string out = testing::ScratchDir() + "/strategies_no_backend";
+  const Result r =
+      RunCli({"report", "--suite", "strategies", "--worlds", "corridor", "--strategies",
+              "infogain,nearest-frontier", "--seeds", "1", "--max-decisions", "2", "--particles",
+              "5", "--no-figures", "--no-laser-graph", "--out", out});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_FALSE(fs::exists(out + "/runs"));
+  const Csv paired = ReadCsv(out + "/paired.csv");
+  ASSERT_EQ(paired.rows.size(), 1u);
+  EXPECT_TRUE(paired.rows[0].at("backend_map_error").empty());
+  EXPECT_FALSE(paired.rows[0].at("map_error").empty());
+  const std::string md = ReadText(out + "/report.md");
+  EXPECT_EQ(md.find("laser pose-graph back end"), std::string::npos);
+  EXPECT_NE(md.find("--no-laser-graph"), std::string::npos);
+}
+
 TEST_F(StrategiesReportTest, ShardsMergeIntoTheUnshardedRun) {
   ASSERT_EQ(result_->code, 0) << result_->err;
   const std::string base = testing::ScratchDir() + "/strategies_shards";
@@ -259,6 +338,8 @@ TEST_F(StrategiesReportTest, ShardsMergeIntoTheUnshardedRun) {
   EXPECT_EQ(WithoutTimes(base + "/merged/timeline.csv", "decision_s"),
             WithoutTimes(File("timeline.csv"), "decision_s"));
   EXPECT_TRUE(fs::exists(base + "/merged/report.md"));
+  // The back end of the pairs, from the runs the two shards saved.
+  EXPECT_EQ(ReadText(base + "/merged/paired.csv"), ReadText(File("paired.csv")));
   // A shard given twice does not merge.
   EXPECT_EQ(RunCli({"report", "merge", "--out", base + "/bad", base + "/1", base + "/1"}).code,
             kExitInputError);

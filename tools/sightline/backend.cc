@@ -9,11 +9,40 @@
 #include "estimation/laser_graph/laser_graph.h"
 #include "exploration/explorer/exploration_loop.h"
 #include "frontends/io/cameras_yaml.h"
+#include "frontends/io/carmen.h"
 #include "frontends/io/map_server.h"
 #include "frontends/io/text_io.h"
+#include "frontends/io/world_file.h"
 #include "tools/sightline/explore_setup.h"
 
 namespace sightline::cli {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+// A field of a run's summary.json, or an InputError naming the file.
+const nlohmann::json& Field(const nlohmann::json& s, const std::string& file,
+                            const std::string& name) {
+  if (!s.is_object() || !s.contains(name) || s[name].is_null()) {
+    throw InputError(file, 0, "no '" + name + "' (not a summary.json of sightline explore?)");
+  }
+  return s[name];
+}
+std::string StringField(const nlohmann::json& s, const std::string& file, const std::string& name) {
+  const nlohmann::json& v = Field(s, file, name);
+  if (!v.is_string()) throw InputError(file, 0, "'" + name + "' is not a string");
+  return v.get<std::string>();
+}
+double NumberField(const nlohmann::json& s, const std::string& file, const std::string& name) {
+  const nlohmann::json& v = Field(s, file, name);
+  if (!v.is_number() || !std::isfinite(v.get<double>())) {
+    throw InputError(file, 0, "'" + name + "' is not a finite number");
+  }
+  return v.get<double>();
+}
+
+}  // namespace
 
 void WriteCameras(const World& world, const camnet::CameraNetworkEkf& ekf,
                   const std::string& path) {
@@ -135,6 +164,91 @@ nlohmann::json RunBackEnd(const World& world, const exploration::ExplorerOptions
        {"trajectory", trajectory_file},
        {"cameras", cameras_file}});
   return block;
+}
+
+void SaveRunForBackEnd(const std::string& dir, const std::string& world_file, const World& world,
+                       double odometry_noise_scale, const std::string& strategy, uint64_t seed,
+                       double distance_m, const RunLog& log,
+                       const exploration::Explorer& explorer) {
+  io::EnsureDirectory(dir);
+  const fs::path out(dir);
+  std::vector<io::StampedPose2> estimated;
+  if (explorer.rbpf().initialized()) {
+    for (const rbpf::TrajectoryNode& n :
+         explorer.rbpf().Trajectory(explorer.rbpf().BestParticleIndex())) {
+      estimated.push_back({n.time_s, n.pose});
+    }
+  }
+  if (estimated.empty()) throw InputError(dir, 0, "cannot save the run: the RBPF never updated");
+  io::WriteTumTrajectory2d(estimated, (out / "trajectory_estimated.tum").string());
+  io::WriteCarmenLog(log, (out / "run.log.gz").string());
+  WriteEkfPoseFixes(explorer.ekf_pose_fixes(), (out / "ekf_pose_fixes.txt").string());
+  const nlohmann::json summary{
+      {"world", world_file},
+      {"strategy", strategy},
+      {"seed", seed},
+      {"distance_m", distance_m},
+      {"laser_range_m", world.laser.max_range_m},
+      {"odometry_noise_scale", odometry_noise_scale},
+      {"ekf_motion",
+       explorer.options().ekf_motion == exploration::ExplorerOptions::EkfMotion::kRbpfFix
+           ? "fix"
+           : "other"}};
+  io::TextWriter w((out / "summary.json").string());
+  w.Write(summary.dump(2) + "\n");
+  w.Commit();
+}
+
+nlohmann::json BackEndOfSavedRun(const std::string& dir, const std::string& world_file_in,
+                                 double up_to_m, int visits_per_attempt, int threads,
+                                 const fs::path& out, const std::string& suffix) {
+  const fs::path run(dir);
+  const std::string summary_file = (run / "summary.json").string();
+  nlohmann::json s;
+  try {
+    s = nlohmann::json::parse(io::ReadTextFile(summary_file));
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(summary_file, 0, std::string("not valid JSON: ") + e.what());
+  }
+  std::string world_file = world_file_in;
+  if (world_file.empty()) {
+    world_file = StringField(s, summary_file, "world");
+    if (!fs::exists(world_file)) {
+      throw InputError(
+          summary_file, 0,
+          "the run's world '" + world_file + "' does not exist from here: give --world");
+    }
+  }
+  const std::string ekf_motion = StringField(s, summary_file, "ekf_motion");
+  if (ekf_motion != "fix") {
+    throw InputError(summary_file, 0,
+                     "the run used --ekf-motion " + ekf_motion +
+                         ": only runs with --ekf-motion fix (the default) can be replayed");
+  }
+  const std::string log_file = (run / "run.log.gz").string();
+  const std::string fixes_file = (run / "ekf_pose_fixes.txt").string();
+  const std::string trajectory_file = (run / "trajectory_estimated.tum").string();
+  for (const std::string& f : {log_file, fixes_file}) {
+    if (!fs::exists(f)) {
+      throw InputError(f, 0, "missing: run `sightline explore` with --save-log to keep it");
+    }
+  }
+  World world = io::ReadWorldFile(world_file);
+  exploration::ExplorerOptions o;
+  ApplySensorOverrides(NumberField(s, summary_file, "laser_range_m"),
+                       NumberField(s, summary_file, "odometry_noise_scale"), &world, &o);
+  ConfigureExplorerForWorld(world, &o);
+  const RunLog log = io::ReadCarmenLog(log_file);
+  if (log.scans.empty()) throw InputError(log_file, 0, "no laser scans");
+  const std::vector<io::StampedPose2> trajectory = io::ReadTumTrajectory2d(trajectory_file);
+  const std::vector<exploration::EkfPoseFix> fixes = ReadEkfPoseFixes(fixes_file);
+  io::EnsureDirectory(out.string());
+  try {
+    return RunBackEnd(world, o, log, trajectory, fixes, out, suffix, up_to_m, visits_per_attempt,
+                      threads);
+  } catch (const InputError& e) {
+    throw InputError(dir, 0, std::string("the saved run does not fit together: ") + e.what());
+  }
 }
 
 void WriteEkfPoseFixes(const std::vector<exploration::EkfPoseFix>& fixes, const std::string& path) {

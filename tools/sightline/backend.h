@@ -39,6 +39,28 @@ nlohmann::json RunBackEnd(const World& world, const exploration::ExplorerOptions
                           const std::filesystem::path& out, const std::string& suffix,
                           double up_to_m, int visits_per_attempt, int threads);
 
+// A run directory `sightline backend` can work on, from a run that has just
+// ended: run.log.gz (the whole log), ekf_pose_fixes.txt, the best particle's
+// trajectory_estimated.tum and a summary.json with what the back end needs
+// to know of the run (the world file, the laser range and odometry noise
+// scale it ran with, --ekf-motion) plus the strategy, seed and distance.
+// `explore --save-log` writes the first three next to its own full summary;
+// the strategies report saves each trial this way. Throws InputError when a
+// file cannot be written.
+void SaveRunForBackEnd(const std::string& dir, const std::string& world_file, const World& world,
+                       double odometry_noise_scale, const std::string& strategy, uint64_t seed,
+                       double distance_m, const RunLog& log, const exploration::Explorer& explorer);
+
+// RunBackEnd on a saved run directory (above, or `explore --save-log`'s):
+// reads DIR/summary.json (the world unless 'world_file' is given, the sensor
+// settings), run.log.gz, trajectory_estimated.tum and ekf_pose_fixes.txt, and
+// writes the back end's files into 'out' with 'suffix'. Throws InputError
+// naming the file for a run that was not saved, cannot be replayed
+// (--ekf-motion other than fix) or whose files do not fit together.
+nlohmann::json BackEndOfSavedRun(const std::string& dir, const std::string& world_file,
+                                 double up_to_m, int visits_per_attempt, int threads,
+                                 const std::filesystem::path& out, const std::string& suffix);
+
 // The world's cameras as 'ekf' estimates them, in the calibrate format
 // (unmapped cameras unseen).
 void WriteCameras(const World& world, const camnet::CameraNetworkEkf& ekf, const std::string& path);

@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <limits>
 #include <map>
 #include <mutex>
 #include <nlohmann/json.hpp>
@@ -19,12 +20,14 @@
 #include <set>
 #include <sstream>
 #include <thread>
+#include <tuple>
 
 #include "estimation/geometry/parallel.h"
 #include "exploration/explorer/exploration_loop.h"
 #include "exploration/explorer/strategies.h"
 #include "frontends/io/text_io.h"
 #include "frontends/io/world_file.h"
+#include "tools/sightline/backend.h"
 #include "tools/sightline/command.h"
 #include "tools/sightline/explore_setup.h"
 #include "tools/sightline/report_common.h"
@@ -132,8 +135,11 @@ struct Trial {
 // Exactly `sightline explore --world W --strategy S --alpha A --seed SEED
 // --particles P --max-distance M --max-decisions K --threads 1` (with
 // --laser-range and --odometry-noise-scale when the limits set them).
+// With 'save_dir', also saves the run there for the back end
+// (SaveRunForBackEnd, as `explore --save-log`), naming 'world_file'.
 Trial RunTrial(const World& world_in, const std::string& strategy, uint64_t seed,
-               const Limits& limits) {
+               const Limits& limits, const std::string& save_dir = "",
+               const std::string& world_file = "") {
   const auto start = std::chrono::steady_clock::now();
   World world = world_in;
   exploration::ExplorerOptions o;
@@ -153,6 +159,10 @@ Trial RunTrial(const World& world_in, const std::string& strategy, uint64_t seed
   Trial t;
   t.result = exploration::RunExploration(world, &simulator, &explorer, loop);
   t.cameras_total = static_cast<int>(world.cameras.size());
+  if (!save_dir.empty()) {
+    SaveRunForBackEnd(save_dir, world_file, world, limits.odometry_noise_scale, strategy, seed,
+                      t.result.distance_m, simulator.log(), explorer);
+  }
   t.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return t;
 }
@@ -264,7 +274,7 @@ std::vector<uint64_t> SeedList(const std::vector<uint64_t>& seeds) {
 nlohmann::json StrategiesParameters(const std::vector<std::string>& worlds,
                                     const std::vector<std::string>& strategies,
                                     const std::vector<uint64_t>& seeds, const Limits& l,
-                                    const std::string& baseline) {
+                                    const std::string& baseline, bool laser_graph) {
   nlohmann::json alphas = nlohmann::json::object();
   for (const std::string& s : strategies) alphas[s] = AlphaOf(l, s);
   return {{"suite", "strategies"},
@@ -276,7 +286,8 @@ nlohmann::json StrategiesParameters(const std::vector<std::string>& worlds,
           {"particles", l.particles},
           {"alpha", l.alpha >= 0.0 ? nlohmann::json(l.alpha) : nlohmann::json()},
           {"alphas", alphas},
-          {"baseline", baseline}};
+          {"baseline", baseline},
+          {"laser_graph", laser_graph}};
 }
 
 // The alphas that matter (infogain's cost weight, astar's Meger alpha), as
@@ -362,6 +373,7 @@ std::string CanonicalStrategiesCommand(const ExploreSuiteArgs& a, const nlohmann
                     I(p["particles"].get<int>()) + " --baseline " +
                     p["baseline"].get<std::string>();
   if (!p["alpha"].is_null()) cmd += " --alpha " + D(p["alpha"].get<double>());
+  if (!p.value("laser_graph", true)) cmd += " --no-laser-graph";
   if (a.shard != "1/1") cmd += " --shard " + a.shard;
   cmd += " --threads " + I(a.threads);
   return cmd;
@@ -413,7 +425,11 @@ const std::vector<std::string> kPairedHeader = {"world",
                                                 "baseline_map_error",
                                                 "map_error",
                                                 "baseline_camera_median_error_m",
-                                                "camera_median_error_m"};
+                                                "camera_median_error_m",
+                                                "baseline_backend_map_error",
+                                                "backend_map_error",
+                                                "baseline_backend_camera_median_error_m",
+                                                "backend_camera_median_error_m"};
 
 // Every strategy against the baseline on the same world and seed, at
 // comparable travelled distance: at d = the shorter run's total distance,
@@ -459,17 +475,106 @@ Table PairedAtComparableDistance(const nlohmann::json& p, const Table& trials,
         out.rows.push_back({w, st, baseline, seed, D(d), D(x.distance_m), D(y.distance_m),
                             D(x.explored_fraction), D(y.explored_fraction), D(x.map_error),
                             D(y.map_error), cameras ? D(x.camera_median_error_m) : "",
-                            cameras ? D(y.camera_median_error_m) : ""});
+                            cameras ? D(y.camera_median_error_m) : "", "", "", "", ""});
       }
     }
   }
   return out;
 }
 
+// A trial's saved run (SaveRunForBackEnd) under an output directory.
+std::string RunDirName(const std::string& world, const std::string& strategy,
+                       const std::string& seed) {
+  return "runs/" + world + "_" + strategy + "_" + seed;
+}
+
+// The laser pose-graph back end on both runs of every pair, on the trials
+// saved under runs/ (BackEndOfSavedRun, as `sightline backend` runs it): the
+// shorter run on the whole of it, the other up to the distance the pair is
+// compared at, so the comparison is the one above with the back end's map
+// and cameras (what `explore` reports in summary.json laser_graph). Its files
+// go into each run's directory with the suffix _smoothed_vs_<the other
+// strategy>. 'roots' are the directories holding runs/ (the report's, or a
+// merge's parts). A pair whose runs are missing or whose back end fails keeps
+// empty cells and is listed in 'problems'.
+void AddBackEndToPaired(const std::vector<std::string>& roots, const Table& trials, int threads,
+                        Table* paired, std::vector<std::string>* problems) {
+  const auto total_distance = [&](const std::string& w, const std::string& st,
+                                  const std::string& seed) {
+    for (size_t i = 0; i < trials.rows.size(); ++i) {
+      if (trials.Str(i, "world") == w && trials.Str(i, "strategy") == st &&
+          trials.Str(i, "seed") == seed)
+        return trials.Num(i, "distance_m");
+    }
+    return std::numeric_limits<double>::quiet_NaN();
+  };
+  const auto find_run = [&](const std::string& name) -> std::string {
+    for (const std::string& root : roots) {
+      const fs::path dir = fs::path(root) / name;
+      if (fs::exists(dir / "summary.json")) return dir.string();
+    }
+    return "";
+  };
+  const size_t n = paired->rows.size();
+  std::vector<std::array<nlohmann::json, 2>> blocks(n);
+  std::vector<std::string> errors(n);
+  ParallelFor(static_cast<int>(2 * n), threads, [&](int job) {
+    const size_t row = static_cast<size_t>(job / 2);
+    const bool base = job % 2 == 0;
+    const std::string w = paired->Str(row, "world"), seed = paired->Str(row, "seed");
+    const std::string st = paired->Str(row, base ? "baseline" : "strategy");
+    const std::string other = paired->Str(row, base ? "strategy" : "baseline");
+    const std::string dir = find_run(RunDirName(w, st, seed));
+    if (dir.empty()) {
+      errors[row] = RunDirName(w, st, seed) + ": not saved";
+      return;
+    }
+    const double d = paired->Num(row, "compared_at_m");
+    const double total = total_distance(w, st, seed);
+    // compared_at_m is the shorter run's distance as printed (6 digits).
+    const bool shorter = !(total > d * (1.0 + 1e-5) + 1e-6);
+    try {
+      blocks[row][base ? 0 : 1] = BackEndOfSavedRun(
+          dir, "", shorter ? std::numeric_limits<double>::infinity() : d,
+          laser_graph::LaserGraphOptions{}.max_visits_per_attempt, 1, dir, "_smoothed_vs_" + other);
+    } catch (const std::exception& e) {
+      errors[row] = e.what();
+    }
+  });
+  for (size_t row = 0; row < n; ++row) {
+    if (!errors[row].empty()) {
+      problems->push_back(errors[row]);
+      continue;
+    }
+    const nlohmann::json& b = blocks[row][0];
+    const nlohmann::json& o = blocks[row][1];
+    std::vector<std::string>& r = paired->rows[row];
+    const auto set = [&](const std::string& column, const std::string& value) {
+      r[static_cast<size_t>(std::find(paired->header.begin(), paired->header.end(), column) -
+                            paired->header.begin())] = value;
+    };
+    set("baseline_backend_map_error", D(b["map_error"].get<double>()));
+    set("backend_map_error", D(o["map_error"].get<double>()));
+    if (b["cameras_mapped"].get<int>() > 0 && o["cameras_mapped"].get<int>() > 0) {
+      set("baseline_backend_camera_median_error_m", D(b["camera_median_error_m"].get<double>()));
+      set("backend_camera_median_error_m", D(o["camera_median_error_m"].get<double>()));
+    }
+  }
+}
+
 // The paired rows summarized per world and strategy: both means, the mean
 // difference ± its standard error, and on how many seeds the strategy is
 // lower (for the explored fraction: higher).
-std::string PairedMarkdown(const Table& paired) {
+using PairedMetric = std::tuple<std::string, std::string, double, const char*, bool>;
+const std::vector<PairedMetric> kPairedFilterMetrics = {
+    {"map_error", "map error (%)", 100.0, "%.2f", false},
+    {"camera_median_error_m", "camera median (cm)", 100.0, "%.1f", false},
+    {"explored_fraction", "explored (%)", 100.0, "%.1f", true}};
+const std::vector<PairedMetric> kPairedBackEndMetrics = {
+    {"backend_map_error", "map error (%)", 100.0, "%.2f", false},
+    {"backend_camera_median_error_m", "camera median (cm)", 100.0, "%.1f", false}};
+
+std::string PairedMarkdown(const Table& paired, const std::vector<PairedMetric>& metrics) {
   std::vector<std::vector<std::string>> rows;
   std::vector<std::pair<std::string, std::string>> groups;
   for (size_t i = 0; i < paired.rows.size(); ++i) {
@@ -477,14 +582,11 @@ std::string PairedMarkdown(const Table& paired) {
                                                    paired.Str(i, "strategy")};
     if (std::find(groups.begin(), groups.end(), g) == groups.end()) groups.push_back(g);
   }
-  const std::vector<std::tuple<std::string, std::string, double, const char*, bool>> metrics = {
-      {"map_error", "map error (%)", 100.0, "%.2f", false},
-      {"camera_median_error_m", "camera median (cm)", 100.0, "%.1f", false},
-      {"explored_fraction", "explored (%)", 100.0, "%.1f", true}};
   for (const auto& [w, st] : groups) {
     std::vector<std::string> r = {w, st};
     int seeds = 0;
-    for (const auto& [m, label, scale, format, higher_better] : metrics) {
+    for (size_t metric = 0; metric < metrics.size(); ++metric) {
+      const auto& [m, label, scale, format, higher_better] = metrics[metric];
       std::vector<double> base, other, diff;
       int better = 0;
       for (size_t i = 0; i < paired.rows.size(); ++i) {
@@ -496,7 +598,7 @@ std::string PairedMarkdown(const Table& paired) {
         diff.push_back(y - x);
         better += (higher_better ? y > x : y < x) ? 1 : 0;
       }
-      if (m == "map_error") seeds = static_cast<int>(diff.size());
+      if (metric == 0) seeds = static_cast<int>(diff.size());
       if (diff.empty()) {
         r.push_back("–");
         continue;
@@ -518,18 +620,33 @@ std::string PairedMarkdown(const Table& paired) {
     r.insert(r.begin() + 2, I(seeds));
     rows.push_back(r);
   }
-  return report::MarkdownTable(
-      {"world", "strategy", "seeds", "map error (%)", "camera median (cm)", "explored (%)"}, rows);
+  std::vector<std::string> header = {"world", "strategy", "seeds"};
+  for (const PairedMetric& m : metrics) header.push_back(std::get<1>(m));
+  return report::MarkdownTable(header, rows);
 }
 
 void RenderStrategies(const nlohmann::json& p, const Table& trials, const Table& timeline,
                       const std::string& dir, const std::string& command,
-                      const nlohmann::json& timing, const std::string& plot_script,
-                      bool no_figures) {
+                      const nlohmann::json& timing, const std::string& plot_script, bool no_figures,
+                      const std::vector<std::string>& run_roots, int threads) {
   const fs::path out(dir);
   const Table summary = StrategiesSummary(p, trials);
   report::WriteCsv(summary, (out / "summary.csv").string());
-  const Table paired = PairedAtComparableDistance(p, trials, timeline);
+  Table paired = PairedAtComparableDistance(p, trials, timeline);
+  const bool laser_graph = p.value("laser_graph", false);
+  std::vector<std::string> backend_problems;
+  if (laser_graph && !paired.rows.empty()) {
+    const auto start = std::chrono::steady_clock::now();
+    AddBackEndToPaired(run_roots, trials, threads, &paired, &backend_problems);
+    std::cerr
+        << "sightline report: the back end on " << paired.rows.size() << " pair(s) "
+        << Fmt(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
+               "%.1f")
+        << " s\n";
+    for (const std::string& e : backend_problems) {
+      std::cerr << "sightline report: back end: " << e << "\n";
+    }
+  }
   report::WriteCsv(paired, (out / "paired.csv").string());
   const std::string figures = report::DrawFigures(
       report::FindShipped(plot_script, "SIGHTLINE_SOURCE_DIR", ".", kStrategiesScript),
@@ -588,7 +705,22 @@ void RenderStrategies(const nlohmann::json& p, const Table& trials, const Table&
           "if neither strategy were better) and the Wilcoxon signed-rank z (positive when the "
           "strategy is better; |z| > 1.64 is one-sided 5 %). Camera errors "
           "over the seeds where both runs had mapped a camera. Per seed: `paired.csv`.\n\n"
-       << PairedMarkdown(paired) << "\n";
+       << PairedMarkdown(paired, kPairedFilterMetrics) << "\n";
+    if (laser_graph) {
+      md << "### The same pairs with the laser pose-graph back end\n\n"
+         << "The back end `explore` runs after its loop (`estimation/laser_graph`: loop "
+            "closures the filter missed, the map re-rendered and the cameras re-run on the "
+            "corrected trajectory), on each trial saved under `runs/`: the shorter run on the "
+            "whole of it, the other up to the distance the pair is compared at (what `sightline "
+            "backend --run runs/W_S_SEED --at D` gives). Cells as above; per seed: the `backend_` "
+            "columns of `paired.csv`.\n\n"
+         << PairedMarkdown(paired, kPairedBackEndMetrics) << "\n";
+      if (!backend_problems.empty()) {
+        md << "Pairs without the back end (" << backend_problems.size() << "):\n\n";
+        for (const std::string& e : backend_problems) md << "- " << e << "\n";
+        md << "\n";
+      }
+    }
   }
   md << "## Figures\n\n";
   if (figures.empty()) {
@@ -599,8 +731,11 @@ void RenderStrategies(const nlohmann::json& p, const Table& trials, const Table&
   }
   md << "Files: `trials.csv` (one row per trial), `timeline.csv` (one row per decision: "
         "explored area, map and camera errors against distance), `summary.csv`, `paired.csv`, "
-        "`suite.json`; figures by `"
-     << kStrategiesScript << "` (PNG + SVG).\n";
+        "`suite.json`"
+     << (laser_graph ? "; `runs/WORLD_STRATEGY_SEED/`: each trial saved for the back end "
+                       "(`sightline backend`), with the back end's files of its pairs"
+                     : "")
+     << "; figures by `" << kStrategiesScript << "` (PNG + SVG).\n";
   io::TextWriter w((out / "report.md").string());
   w.Write(md.str());
   w.Commit();
@@ -635,7 +770,8 @@ int RunStrategies(const ExploreSuiteArgs& a) {
   } else if (std::find(strategies.begin(), strategies.end(), baseline) == strategies.end()) {
     throw UsageError("--baseline: '" + baseline + "' is not one of the suite's strategies");
   }
-  const nlohmann::json p = StrategiesParameters(world_names, strategies, seeds, limits, baseline);
+  const nlohmann::json p =
+      StrategiesParameters(world_names, strategies, seeds, limits, baseline, a.laser_graph);
   std::vector<World> worlds;
   for (const std::string& w : world_paths) worlds.push_back(io::ReadWorldFile(w));
 
@@ -658,8 +794,14 @@ int RunStrategies(const ExploreSuiteArgs& a) {
   int done = 0;
   ParallelFor(static_cast<int>(specs.size()), threads, [&](int k) {
     const TrialSpec& s = specs[static_cast<size_t>(k)];
-    trials[static_cast<size_t>(k)] =
-        RunTrial(worlds[static_cast<size_t>(s.world)], s.strategy, s.seed, limits);
+    const std::string& w = world_names[static_cast<size_t>(s.world)];
+    trials[static_cast<size_t>(k)] = RunTrial(
+        worlds[static_cast<size_t>(s.world)], s.strategy, s.seed, limits,
+        a.laser_graph
+            ? (fs::path(a.out) / RunDirName(w, s.strategy, I(static_cast<long long>(s.seed))))
+                  .string()
+            : "",
+        fs::absolute(world_paths[static_cast<size_t>(s.world)]).string());
     std::lock_guard<std::mutex> lock(mu);
     std::cerr << "sightline report: trial " << ++done << "/" << specs.size() << " ("
               << world_names[static_cast<size_t>(s.world)] << ", " << s.strategy << ", seed "
@@ -693,7 +835,8 @@ int RunStrategies(const ExploreSuiteArgs& a) {
   nlohmann::json summary = {
       {"suite", "strategies"}, {"out", a.out}, {"shard", a.shard}, {"trials", specs.size()}};
   if (shards == 1) {
-    RenderStrategies(p, rows, timeline, a.out, command, timing, a.plot_script, a.no_figures);
+    RenderStrategies(p, rows, timeline, a.out, command, timing, a.plot_script, a.no_figures,
+                     {a.out}, threads);
     summary["report"] = (out / "report.md").string();
   } else {
     summary["merge"] = "sightline report merge --out DIR PARTS... (all " + I(shards) + " shards)";
@@ -1013,6 +1156,9 @@ void AddExploreSuiteOptions(CLI::App* report, ExploreSuiteArgs* args) {
                        D(exploration::DefaultAlpha("astar")) + "; stachniss2005 " +
                        D(kStachnissDefaults.alpha) + ")")
       ->check(FiniteNumber(0.0, false));
+  report->add_flag("--laser-graph,!--no-laser-graph", args->laser_graph,
+                   "strategies: also compare every pair with the laser pose-graph back end "
+                   "(on by default; each trial is saved under runs/ for it)");
   report->add_option("--world", args->world, "stachniss2005: world (default: loop)");
   report->add_option("--seed", args->seed, "stachniss2005: seed")->capture_default_str();
   report
@@ -1093,7 +1239,8 @@ bool MergeExploreSuite(const std::vector<std::string>& parts, const std::string&
                      {"parameters", p}},
                     (fs::path(out) / "suite.json").string());
   RenderStrategies(p, trials, timeline, out, command, {{"parts", parts.size()}}, plot_script,
-                   no_figures);
+                   no_figures, parts,
+                   static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
   std::cout << nlohmann::json({{"suite", "strategies"},
                                {"out", out},
                                {"parts", parts.size()},

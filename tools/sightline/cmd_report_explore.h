@@ -39,6 +39,9 @@ struct ExploreSuiteArgs {
   int max_decisions = 0;                 // 0: the suite's default
   int particles = 0;                     // 0: the suite's default
   double alpha = -1.0;                   // infogain's (and astar's) alpha; < 0: the suite's default
+  // The laser pose-graph back end on every pair at comparable distance
+  // (each trial saved under runs/ for it, as `explore --save-log` saves).
+  bool laser_graph = true;
   // stachniss2005
   std::string world;  // default: the loop world
   uint64_t seed = 1;
