@@ -6,9 +6,11 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <map>
 
 #include "estimation/geometry/error.h"
 #include "estimation/geometry/parallel.h"
+#include "estimation/smoother/run_log_smoother.h"
 
 namespace sightline::laser_graph {
 
@@ -356,7 +358,7 @@ bool LaserGraphOptions::IsValid(std::string* why) const {
 }
 
 LaserGraphResult SmoothLaserGraph(const std::vector<Keyframe>& kf, const grid::GridOptions& grid,
-                                  const LaserGraphOptions& o) {
+                                  const LaserGraphOptions& o, const CameraSource& camera_source) {
   const auto start = std::chrono::steady_clock::now();
   std::string why;
   if (!o.IsValid(&why)) throw InputError("laser graph options: " + why);
@@ -523,69 +525,142 @@ LaserGraphResult SmoothLaserGraph(const std::vector<Keyframe>& kf, const grid::G
     sequential_measurement[k] = o.sequential_from_matcher ? matched : filter;
   });
 
-  // Solve, drop the most inconsistent loop edge, solve again.
+  // Solve, drop the most inconsistent loop edge, solve again; with cameras
+  // (stage 2), from 'initial' and with the camera frames in the graph.
+  // Returns false when a solve was not usable.
   std::vector<bool> active(loops.size(), true);
-  for (int round = 0;; ++round) {
-    smoother::PoseGraphSmoother graph;
-    for (int k = 0; k < n; ++k) graph.AddPose2(k, kf[k].pose_map_robot);
-    graph.SetConstant(0);
-    for (int k = 0; k + 1 < n; ++k) {
-      graph.AddRelativePose2(k, k + 1, sequential_measurement[k], sequential[k]);
-    }
-    int edges = 0;
-    for (size_t l = 0; l < loops.size(); ++l) {
-      if (!active[l]) continue;
-      graph.AddRelativePose2(loops[l].from, loops[l].to, loops[l].measurement,
-                             loops[l].information);
-      ++edges;
-    }
-    if (edges > 0) r.solve = graph.Solve(o.solver);
-    std::vector<Pose2> poses(kf.size());
-    for (int k = 0; k < n; ++k) poses[k] = edges > 0 ? graph.pose2(k) : kf[k].pose_map_robot;
-    double worst = -1.0;
-    int worst_l = -1;
-    for (size_t l = 0; l < loops.size(); ++l) {
-      loops[l].chi2 = EdgeChi2(poses[loops[l].from], poses[loops[l].to], loops[l].measurement,
-                               loops[l].information);
-      if (active[l] && loops[l].chi2 > worst) {
-        worst = loops[l].chi2;
-        worst_l = static_cast<int>(l);
+  const auto solve = [&](const CameraConstraints* cameras, const std::vector<Pose2>& initial) {
+    for (int round = 0;; ++round) {
+      smoother::PoseGraphSmoother graph;
+      for (int k = 0; k < n; ++k) graph.AddPose2(k, initial[k]);
+      graph.SetConstant(0);
+      for (int k = 0; k + 1 < n; ++k) {
+        graph.AddRelativePose2(k, k + 1, sequential_measurement[k], sequential[k]);
       }
-    }
-    if (edges > 0 && !r.solve.usable) {
-      // Keep the filter's trajectory rather than an unconverged solution.
-      for (LoopClosure& c : loops) c.accepted = false;
-      r.closures = loops;
-      r.accepted = 0;
-      r.rejected_inconsistent = 0;
-      r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-      return r;
-    }
-    r.poses = poses;
-    // An agreed closure holds the filter's relative pose because the two
-    // agreed on the filter's trajectory; where the solution has moved away
-    // from that trajectory (around a loop the filter missed), its own
-    // measurement is the better of the two once it fits the solution
-    // better (the filter's relative pose there contains the error the novel
-    // closures corrected). Switched closures are solved again.
-    int switched = 0;
-    if (o.reconsider_agreed && round < o.max_rejection_rounds) {
+      int edges = 0;
       for (size_t l = 0; l < loops.size(); ++l) {
-        LoopClosure& c = loops[l];
-        if (!active[l] || c.novel) continue;
-        const double own_chi2 = EdgeChi2(poses[c.from], poses[c.to], c.matched, c.information);
-        if (own_chi2 < c.chi2) {
-          c.measurement = c.matched;
-          c.novel = true;
-          c.chi2 = own_chi2;
-          --r.agreed;
-          ++switched;
+        if (!active[l]) continue;
+        graph.AddRelativePose2(loops[l].from, loops[l].to, loops[l].measurement,
+                               loops[l].information);
+        ++edges;
+      }
+      if (cameras != nullptr) {
+        // Cameras n .. n+C-1, the target mount n+C (identity: corners are
+        // given on the robot), frame poses from n+C+1.
+        const int num_cameras = static_cast<int>(cameras->intrinsics.size());
+        for (int c = 0; c < num_cameras; ++c) {
+          graph.AddPose3(n + c, cameras->initial_pose_map_camera[static_cast<size_t>(c)]);
+        }
+        const int target = n + num_cameras;
+        graph.AddPose3(target, Pose3::Identity());
+        graph.SetConstant(target);
+        for (size_t f = 0; f < cameras->frames.size(); ++f) {
+          const CameraFrame& fr = cameras->frames[f];
+          const int id = target + 1 + static_cast<int>(f);
+          graph.AddPose2(id, initial[static_cast<size_t>(fr.keyframe)] * fr.from_keyframe);
+          graph.AddRelativePose2(fr.keyframe, id, fr.from_keyframe, fr.information);
+          for (const auto& [corner, uv] : fr.corners) {
+            graph.AddCornerObservation(id, n + fr.camera, target,
+                                       cameras->intrinsics[static_cast<size_t>(fr.camera)], corner,
+                                       uv, cameras->pixel_sigma_px, cameras->loss);
+          }
+          ++edges;
         }
       }
+      if (edges > 0) r.solve = graph.Solve(o.solver);
+      if (edges > 0 && !r.solve.usable) return false;
+      std::vector<Pose2> poses(kf.size());
+      for (int k = 0; k < n; ++k) poses[k] = edges > 0 ? graph.pose2(k) : initial[k];
+      if (cameras != nullptr) {
+        for (size_t c = 0; c < cameras->intrinsics.size(); ++c) {
+          r.camera_poses[c] = graph.pose3(n + static_cast<int>(c));
+        }
+      }
+      double worst = -1.0;
+      int worst_l = -1;
+      for (size_t l = 0; l < loops.size(); ++l) {
+        loops[l].chi2 = EdgeChi2(poses[loops[l].from], poses[loops[l].to], loops[l].measurement,
+                                 loops[l].information);
+        if (active[l] && loops[l].chi2 > worst) {
+          worst = loops[l].chi2;
+          worst_l = static_cast<int>(l);
+        }
+      }
+      r.poses = poses;
+      // An agreed closure holds the filter's relative pose because the two
+      // agreed on the filter's trajectory; where the solution has moved away
+      // from that trajectory (around a loop the filter missed), its own
+      // measurement is the better of the two once it fits the solution
+      // better (the filter's relative pose there contains the error the
+      // novel closures corrected). Switched closures are solved again.
+      int switched = 0;
+      if (o.reconsider_agreed && round < o.max_rejection_rounds) {
+        for (size_t l = 0; l < loops.size(); ++l) {
+          LoopClosure& c = loops[l];
+          if (!active[l] || c.novel) continue;
+          const double own_chi2 = EdgeChi2(poses[c.from], poses[c.to], c.matched, c.information);
+          if (own_chi2 < c.chi2) {
+            c.measurement = c.matched;
+            c.novel = true;
+            c.chi2 = own_chi2;
+            --r.agreed;
+            ++switched;
+          }
+        }
+      }
+      if (switched > 0) continue;
+      if (worst_l < 0 || worst <= o.max_loop_chi2 || round >= o.max_rejection_rounds) break;
+      active[worst_l] = false;
     }
-    if (switched > 0) continue;
-    if (worst_l < 0 || worst <= o.max_loop_chi2 || round >= o.max_rejection_rounds) break;
-    active[worst_l] = false;
+    return true;
+  };
+  if (!solve(nullptr, r.poses)) {
+    // Keep the filter's trajectory rather than an unconverged solution.
+    for (LoopClosure& c : loops) c.accepted = false;
+    r.poses.clear();
+    for (const Keyframe& k : kf) r.poses.push_back(k.pose_map_robot);
+    r.closures = loops;
+    r.accepted = 0;
+    r.rejected_inconsistent = 0;
+    r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return r;
+  }
+  // Stage 2: the graph has bent to close a loop the filter missed, but the
+  // closures alone cannot say which side of the loop drifted; cameras seen
+  // on both sides can. They start from the stage-1 solution (the source's
+  // cameras should follow it, e.g. the camera EKF run again on it), and the
+  // rejection rounds go on with them. Without a missed loop the solution is
+  // the filter's trajectory, which is locally better than anything the
+  // camera factors make of it (tools/bench/results/exploration.md, session
+  // 13), so they stay out.
+  if (camera_source && any_novel) {
+    const CameraConstraints cameras = camera_source(r.poses);
+    if (cameras.intrinsics.size() != cameras.initial_pose_map_camera.size())
+      throw InputError("laser graph: camera intrinsics and initial poses differ in number");
+    for (const CameraFrame& f : cameras.frames) {
+      if (f.keyframe < 0 || f.keyframe >= n || f.camera < 0 ||
+          f.camera >= static_cast<int>(cameras.intrinsics.size())) {
+        throw InputError("laser graph: a camera frame names an unknown keyframe or camera");
+      }
+    }
+    r.camera_poses = cameras.initial_pose_map_camera;
+    if (!cameras.frames.empty()) {
+      const std::vector<Pose2> stage1 = r.poses;
+      const std::vector<LoopClosure> loops1 = loops;
+      const std::vector<bool> active1 = active;
+      const int agreed1 = r.agreed;
+      const smoother::SmootherSummary solve1 = r.solve;
+      if (solve(&cameras, stage1)) {
+        r.cameras_used = true;
+      } else {  // keep stage 1
+        r.poses = stage1;
+        loops = loops1;
+        active = active1;
+        r.agreed = agreed1;
+        r.solve = solve1;
+        r.camera_poses = cameras.initial_pose_map_camera;
+      }
+    }
   }
   for (size_t l = 0; l < loops.size(); ++l) {
     loops[l].accepted = active[l];
@@ -595,6 +670,70 @@ LaserGraphResult SmoothLaserGraph(const std::vector<Keyframe>& kf, const grid::G
   r.closures = std::move(loops);
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return r;
+}
+
+CameraConstraints CameraConstraintsFromLog(const RunLog& log, const std::vector<Keyframe>& kf,
+                                           const TargetModel& target,
+                                           const std::vector<CameraStart>& cameras,
+                                           const OdometryNoise& odometry_noise,
+                                           double pixel_sigma_px, const Pose2& initial_odometry,
+                                           double until_s) {
+  CameraConstraints out;
+  out.pixel_sigma_px = pixel_sigma_px;
+  std::map<std::string, int> index;
+  for (const CameraStart& c : cameras) {
+    index[c.id] = static_cast<int>(out.intrinsics.size());
+    out.intrinsics.push_back(c.intrinsics);
+    out.initial_pose_map_camera.push_back(c.initial_pose_map_camera);
+  }
+  Pose2 odometry = initial_odometry;
+  size_t k = 0;  // kf[k - 1] is the last keyframe at or before the frame
+  CameraFrame frame;
+  std::string frame_camera;
+  double frame_time = -std::numeric_limits<double>::infinity();
+  const auto flush = [&] {
+    if (!frame.corners.empty()) out.frames.push_back(frame);
+    frame.corners.clear();
+  };
+  for (const RunLog::MessageRef& ref : log.order) {
+    if (ref.type == RunLog::MessageType::kOdometry) {
+      if (log.odometry[ref.index].time_s > until_s) break;
+      odometry = log.odometry[ref.index].pose_odom_robot;
+      continue;
+    }
+    if (ref.type != RunLog::MessageType::kDetection) continue;
+    const TargetDetection& d = log.detections[ref.index];
+    if (d.time_s > until_s) break;
+    if (d.camera_id != frame_camera || d.time_s != frame_time) flush();
+    frame_camera = d.camera_id;
+    frame_time = d.time_s;
+    while (k < kf.size() && kf[k].time_s <= d.time_s) ++k;
+    const auto cam = index.find(d.camera_id);
+    const TargetTag* tag = target.FindTag(d.tag_id);
+    if (k == 0 || cam == index.end() || tag == nullptr || kf[k - 1].scan == nullptr) continue;
+    const Keyframe& key = kf[k - 1];
+    if (frame.corners.empty()) {
+      frame.keyframe = static_cast<int>(k - 1);
+      frame.camera = cam->second;
+      frame.from_keyframe = Between(key.scan->pose_odom_robot, odometry);
+      const smoother::RelativeMotion m = smoother::ComposeOdometry(
+          {key.scan->pose_odom_robot, odometry}, 0, 1, odometry_noise, 1e-12);
+      const Eigen::Matrix3d floor = Eigen::Vector3d(1e-6, 1e-6, 1e-6).asDiagonal();
+      frame.information = (m.covariance + floor).inverse();
+    }
+    const Pose3 robot = Pose3FromPose2(key.pose_map_robot * frame.from_keyframe);
+    const Pose3 camera_inverse =
+        out.initial_pose_map_camera[static_cast<size_t>(cam->second)].inverse();
+    const std::array<Eigen::Vector3d, 4> corners = target.TagCornersInRobot(*tag);
+    bool in_front = true;
+    for (const Eigen::Vector3d& c : corners) {
+      in_front = in_front && (camera_inverse * (robot * c)).z() > 0.1;
+    }
+    if (!in_front) continue;
+    for (size_t i = 0; i < 4; ++i) frame.corners.push_back({corners[i], d.corners_px[i]});
+  }
+  flush();
+  return out;
 }
 
 grid::OccupancyGrid RenderMap(const std::vector<Keyframe>& kf, const std::vector<Pose2>& poses,

@@ -64,13 +64,18 @@
 #ifndef SIGHTLINE_ESTIMATION_LASER_GRAPH_LASER_GRAPH_H_
 #define SIGHTLINE_ESTIMATION_LASER_GRAPH_LASER_GRAPH_H_
 
+#include <functional>
 #include <string>
 #include <vector>
 
+#include "estimation/geometry/camera_model.h"
 #include "estimation/geometry/pose2.h"
+#include "estimation/geometry/pose3.h"
 #include "estimation/grid/occupancy_grid.h"
 #include "estimation/rbpf/scan_matcher.h"
 #include "estimation/smoother/pose_graph.h"
+#include "frontends/sensors/robot_model.h"
+#include "frontends/sensors/run_log.h"
 #include "frontends/sensors/sensor_data.h"
 
 namespace sightline::laser_graph {
@@ -177,6 +182,57 @@ struct LaserGraphOptions {
   bool IsValid(std::string* why) const;
 };
 
+// Camera detections of the robot's target as constraints of the graph
+// (stage 2 of SmoothLaserGraph, given a CameraSource). A camera of the network
+// is a fixed landmark: when the robot sees it again after its trajectory has
+// drifted, the detections disagree with where the earlier visits put the
+// camera, so the graph can tell the drifted side of a missed loop from the
+// right one, which the scan closures alone cannot (they only say the two
+// ends must meet; the correction then spreads along the loop). Each frame is
+// one camera's detections at one time, at a robot pose of its own tied to the
+// last keyframe before it by the wheel odometry; each corner a reprojection
+// factor (smoother::CornerReprojectionError, Huber-robust) on that pose and
+// the camera's SE(3) pose: the batch counterpart of the camera EKF, as in the
+// run-log smoother, but on the laser graph's trajectory (poses and
+// landmarks in one graph, as in Thrun & Montemerlo 2006, "The GraphSLAM
+// algorithm with applications to large-scale mapping of urban structures").
+struct CameraFrame {
+  int keyframe = 0;             // the robot was at pose(keyframe) * from_keyframe
+  Pose2 from_keyframe;          // wheel odometry from the keyframe's scan to the frame
+  Eigen::Matrix3d information;  // of from_keyframe, g2o's error convention
+  int camera = 0;               // index into CameraConstraints::intrinsics
+  // The target's corners on the robot (robot frame) and where they were seen.
+  std::vector<std::pair<Eigen::Vector3d, Eigen::Vector2d>> corners;
+};
+struct CameraConstraints {
+  std::vector<CameraIntrinsics> intrinsics;
+  std::vector<Pose3> initial_pose_map_camera;  // e.g. the camera EKF's
+  std::vector<CameraFrame> frames;
+  double pixel_sigma_px = 0.5;
+  smoother::RobustLoss loss{smoother::RobustLoss::Type::kHuber, 3.0};
+};
+
+// A camera of the network for CameraConstraintsFromLog.
+struct CameraStart {
+  std::string id;
+  CameraIntrinsics intrinsics;
+  Pose3 initial_pose_map_camera;  // e.g. the camera EKF's estimate
+};
+
+// The camera frames of a run log (up to until_s) for SmoothLaserGraph: one
+// per camera and time (the camera EKF's grouping of detections), at the wheel
+// odometry of the last ODOM message before it ('initial_odometry' before any),
+// tied to the last keyframe at or before it by that odometry (Probabilistic
+// Robotics Table 5.6 on the increment, smoother::ComposeOdometry, plus 1 mm /
+// 1 mrad). Detections of cameras not in 'cameras', of unknown tags, before
+// the first keyframe, or with a corner behind the camera at the initial
+// values (the solver could not start there) are left out. The constraints'
+// cameras are 'cameras', in order.
+CameraConstraints CameraConstraintsFromLog(
+    const RunLog& log, const std::vector<Keyframe>& keyframes, const TargetModel& target,
+    const std::vector<CameraStart>& cameras, const OdometryNoise& odometry_noise,
+    double pixel_sigma_px, const Pose2& initial_odometry, double until_s);
+
 struct LoopClosure {
   int from = 0;       // the earlier keyframe (j)
   int to = 0;         // the later keyframe (i)
@@ -211,12 +267,21 @@ struct LaserGraphResult {
   int rejected_inconsistent = 0;
   smoother::SmootherSummary solve;
   double seconds = 0.0;
+  // With CameraConstraints: each camera's pose at the solution (the initial
+  // one if the graph was not solved).
+  std::vector<Pose3> camera_poses;
+  bool cameras_used = false;  // the camera frames were in the solved graph
 };
 
 // Solves the graph. Throws InputError when the options are invalid, a
 // keyframe has no scan, or the keyframes are not in time order.
+// With 'cameras' (stage 2): once the graph has closed a loop the filter
+// missed, the camera frames it returns for that solution join the graph (see
+// the .cc); never called otherwise.
+using CameraSource = std::function<CameraConstraints(const std::vector<Pose2>& solution)>;
 LaserGraphResult SmoothLaserGraph(const std::vector<Keyframe>& keyframes,
-                                  const grid::GridOptions& grid, const LaserGraphOptions& options);
+                                  const grid::GridOptions& grid, const LaserGraphOptions& options,
+                                  const CameraSource& cameras = {});
 
 // The occupancy grid of all keyframes' scans at the given poses.
 grid::OccupancyGrid RenderMap(const std::vector<Keyframe>& keyframes,

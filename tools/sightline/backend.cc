@@ -4,9 +4,11 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <thread>
 
 #include "estimation/laser_graph/laser_graph.h"
+#include "estimation/smoother/run_log_smoother.h"
 #include "exploration/explorer/exploration_loop.h"
 #include "frontends/io/cameras_yaml.h"
 #include "frontends/io/carmen.h"
@@ -65,7 +67,8 @@ nlohmann::json RunBackEnd(const World& world, const exploration::ExplorerOptions
                           const RunLog& log, const std::vector<io::StampedPose2>& filter_trajectory,
                           const std::vector<exploration::EkfPoseFix>& fixes_in,
                           const std::filesystem::path& out, const std::string& suffix,
-                          double up_to_m, int visits_per_attempt, int threads) {
+                          double up_to_m, int visits_per_attempt, int threads,
+                          bool cameras_in_graph) {
   // The time the robot reached 'up_to_m' along its true path.
   double until_s = std::numeric_limits<double>::infinity();
   double along = 0.0;
@@ -100,7 +103,49 @@ nlohmann::json RunBackEnd(const World& world, const exploration::ExplorerOptions
   lg.max_visits_per_attempt = visits_per_attempt;
   lg.threads =
       threads > 0 ? threads : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
-  const laser_graph::LaserGraphResult g = laser_graph::SmoothLaserGraph(keyframes, o.rbpf.grid, lg);
+  // The EKF's robot-pose fixes moved by the correction of the keyframe at
+  // their update (the map-frame transform taking the filter's keyframe pose
+  // to the solution's; a fix without its own keyframe takes the last one's).
+  const auto corrected_fixes = [&](const std::vector<Pose2>& solution) {
+    std::vector<exploration::EkfPoseFix> fixes = fixes_in;
+    size_t k = 0;
+    Pose2 correction;  // identity
+    for (exploration::EkfPoseFix& f : fixes) {
+      while (k < keyframes.size() && keyframes[k].time_s <= f.time_s) {
+        correction = solution[k] * keyframes[k].pose_map_robot.Inverse();
+        ++k;
+      }
+      f.pose_map_robot = correction * f.pose_map_robot;
+    }
+    return fixes;
+  };
+  const std::vector<camnet::NetworkCamera> network = NetworkCameras(world);
+  // Stage 2 of the graph (laser_graph::CameraSource): the cameras as the EKF
+  // run again on the stage-1 solution places them, and their frames.
+  std::vector<int> graph_camera;  // world camera index of each graph camera
+  laser_graph::CameraSource source;
+  if (cameras_in_graph) {
+    source = [&](const std::vector<Pose2>& solution) {
+      const camnet::CameraNetworkEkf ekf =
+          exploration::ReplayCameraEkf(o, world.target, network, world.start_pose_map_robot, log,
+                                       corrected_fixes(solution), until_s);
+      std::vector<laser_graph::CameraStart> starts;
+      graph_camera.clear();
+      for (size_t c = 0; c < world.cameras.size(); ++c) {
+        if (!ekf.IsMapped(world.cameras[c].id)) continue;
+        graph_camera.push_back(static_cast<int>(c));
+        starts.push_back(
+            {world.cameras[c].id, network[c].intrinsics, ekf.camera_pose(world.cameras[c].id)});
+      }
+      std::vector<laser_graph::Keyframe> at_solution = keyframes;
+      for (size_t k = 0; k < at_solution.size(); ++k) at_solution[k].pose_map_robot = solution[k];
+      return laser_graph::CameraConstraintsFromLog(
+          log, at_solution, world.target, starts, world.odometry_noise, world.pixel_noise_stddev_px,
+          world.start_pose_map_robot, until_s);
+    };
+  }
+  const laser_graph::LaserGraphResult g =
+      laser_graph::SmoothLaserGraph(keyframes, o.rbpf.grid, lg, source);
   const grid::OccupancyGrid smoothed = laser_graph::RenderMap(keyframes, g.poses, o.rbpf.grid);
   const std::string map_file = (out / ("map" + suffix + ".yaml")).string();
   const std::string trajectory_file = (out / ("trajectory" + suffix + ".tum")).string();
@@ -123,22 +168,10 @@ nlohmann::json RunBackEnd(const World& world, const exploration::ExplorerOptions
   exploration::GroundTruthScore ms;
   scorer.ScoreMap(smoothed, &ms);
 
-  // The EKF's robot-pose fixes moved by the correction of the keyframe at
-  // their update (the map-frame transform taking the filter's keyframe pose
-  // to the solution's; a fix without its own keyframe takes the last one's).
-  std::vector<exploration::EkfPoseFix> fixes = fixes_in;
-  size_t k = 0;
-  Pose2 correction;  // identity
-  for (exploration::EkfPoseFix& f : fixes) {
-    while (k < keyframes.size() && keyframes[k].time_s <= f.time_s) {
-      correction = g.poses[k] * keyframes[k].pose_map_robot.Inverse();
-      ++k;
-    }
-    f.pose_map_robot = correction * f.pose_map_robot;
-  }
+  const std::vector<exploration::EkfPoseFix> fixes = corrected_fixes(g.poses);
   const auto replay_start = std::chrono::steady_clock::now();
   const camnet::CameraNetworkEkf ekf = exploration::ReplayCameraEkf(
-      o, world.target, NetworkCameras(world), world.start_pose_map_robot, log, fixes, until_s);
+      o, world.target, network, world.start_pose_map_robot, log, fixes, until_s);
   const double replay_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - replay_start).count();
   exploration::GroundTruthScore cs;
@@ -159,10 +192,29 @@ nlohmann::json RunBackEnd(const World& world, const exploration::ExplorerOptions
        {"camera_median_error_m", cs.camera_median_error_m},
        {"camera_median_error_deg", cs.camera_median_error_rad * 180.0 / M_PI},
        {"seconds", g.seconds},
+       {"cameras_in_graph", cameras_in_graph},
        {"camera_replay_seconds", replay_s},
        {"map", map_file},
        {"trajectory", trajectory_file},
        {"cameras", cameras_file}});
+  block["cameras_used"] = g.cameras_used;
+  if (g.cameras_used) {
+    std::vector<double> position, rotation;
+    for (size_t c = 0; c < graph_camera.size(); ++c) {
+      const Pose3& truth = world.cameras[static_cast<size_t>(graph_camera[c])].pose_map_camera;
+      const Pose3& est = g.camera_poses[c];
+      position.push_back((est.translation() - truth.translation()).norm());
+      rotation.push_back(
+          Eigen::AngleAxisd(Eigen::Matrix3d(truth.linear().transpose() * est.linear())).angle());
+    }
+    const auto median = [](std::vector<double> v) {
+      if (v.empty()) return 0.0;
+      std::sort(v.begin(), v.end());
+      return v.size() % 2 == 1 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+    };
+    block.update({{"graph_camera_median_error_m", median(position)},
+                  {"graph_camera_median_error_deg", median(rotation) * 180.0 / M_PI}});
+  }
   return block;
 }
 
@@ -201,7 +253,8 @@ void SaveRunForBackEnd(const std::string& dir, const std::string& world_file, co
 
 nlohmann::json BackEndOfSavedRun(const std::string& dir, const std::string& world_file_in,
                                  double up_to_m, int visits_per_attempt, int threads,
-                                 const fs::path& out, const std::string& suffix) {
+                                 const fs::path& out, const std::string& suffix,
+                                 bool cameras_in_graph) {
   const fs::path run(dir);
   const std::string summary_file = (run / "summary.json").string();
   nlohmann::json s;
@@ -245,7 +298,7 @@ nlohmann::json BackEndOfSavedRun(const std::string& dir, const std::string& worl
   io::EnsureDirectory(out.string());
   try {
     return RunBackEnd(world, o, log, trajectory, fixes, out, suffix, up_to_m, visits_per_attempt,
-                      threads);
+                      threads, cameras_in_graph);
   } catch (const InputError& e) {
     throw InputError(dir, 0, std::string("the saved run does not fit together: ") + e.what());
   }

@@ -27,7 +27,12 @@ namespace sightline::cli {
 // cameras follow the corrected trajectory; without a novel closure that is
 // the run's own EKF. Writes map<suffix>.yaml, trajectory<suffix>.tum and
 // cameras<suffix>.yaml into 'out'; returns summary.json's laser_graph block.
-// 'threads' > 0 caps the back end's threads (0: all cores).
+// 'threads' > 0 caps the back end's threads (0: all cores). With
+// 'cameras_in_graph', when the graph has a loop the filter missed, the camera
+// detections join it (laser_graph::CameraConstraints, the cameras starting
+// from the run's own EKF up to that time) to tell which side of the loop
+// drifted; the block then also gives the graph's own camera errors
+// (graph_camera_median_error_m).
 // (Re-estimating the cameras in batch given this trajectory instead, the
 // run-log smoother with it as the motion input, was tried and was worse,
 // 0.14 m median against the EKF's 0.035 m on nearest-frontier seed 25: the
@@ -37,7 +42,8 @@ nlohmann::json RunBackEnd(const World& world, const exploration::ExplorerOptions
                           const RunLog& log, const std::vector<io::StampedPose2>& filter_trajectory,
                           const std::vector<exploration::EkfPoseFix>& fixes,
                           const std::filesystem::path& out, const std::string& suffix,
-                          double up_to_m, int visits_per_attempt, int threads);
+                          double up_to_m, int visits_per_attempt, int threads,
+                          bool cameras_in_graph);
 
 // A run directory `sightline backend` can work on, from a run that has just
 // ended: run.log.gz (the whole log), ekf_pose_fixes.txt, the best particle's
@@ -59,7 +65,8 @@ void SaveRunForBackEnd(const std::string& dir, const std::string& world_file, co
 // (--ekf-motion other than fix) or whose files do not fit together.
 nlohmann::json BackEndOfSavedRun(const std::string& dir, const std::string& world_file,
                                  double up_to_m, int visits_per_attempt, int threads,
-                                 const std::filesystem::path& out, const std::string& suffix);
+                                 const std::filesystem::path& out, const std::string& suffix,
+                                 bool cameras_in_graph);
 
 // The world's cameras as 'ekf' estimates them, in the calibrate format
 // (unmapped cameras unseen).

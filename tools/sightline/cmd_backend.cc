@@ -32,13 +32,14 @@ struct BackendArgs {
   double at_m = 0.0;  // > 0: only the run up to this true distance
   int visits = laser_graph::LaserGraphOptions{}.max_visits_per_attempt;
   int threads = 0;
+  bool cameras_in_graph = true;
 };
 
 int RunBackend(const BackendArgs& a) {
   const double up_to_m = a.at_m > 0.0 ? a.at_m : std::numeric_limits<double>::infinity();
   const nlohmann::json block =
       BackEndOfSavedRun(a.run, a.world, up_to_m, a.visits, a.threads, fs::path(a.out),
-                        a.at_m > 0.0 ? "_smoothed_at" : "_smoothed");
+                        a.at_m > 0.0 ? "_smoothed_at" : "_smoothed", a.cameras_in_graph);
   nlohmann::json s;
   try {
     s = nlohmann::json::parse(io::ReadTextFile((fs::path(a.run) / "summary.json").string()));
@@ -80,6 +81,9 @@ void AddBackendCommand(CLI::App* app, CommandRunner* selected) {
                 "explore --laser-graph-visits)")
       ->check(CLI::Range(1, 10))
       ->capture_default_str();
+  b->add_flag("--cameras,!--no-cameras", args->cameras_in_graph,
+              "the camera detections join the graph where it closes a loop the filter missed "
+              "(as explore's --laser-graph-cameras; on by default)");
   b->add_option("--threads", args->threads, "worker threads, 0 = all cores")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();

@@ -43,6 +43,7 @@ struct ExploreArgs {
   double laser_graph_at_m = 0.0;  // > 0: also the back end on the run up to this distance
   int laser_graph_visits = laser_graph::LaserGraphOptions{}.max_visits_per_attempt;
   bool save_log = false;
+  bool laser_graph_cameras = true;
   exploration::ExplorerOptions options;
   exploration::LoopOptions loop;
 };
@@ -193,13 +194,14 @@ int RunExplore(ExploreArgs args) {
   if (args.laser_graph && !interrupted && explorer.rbpf().initialized()) {
     try {
       const std::vector<exploration::EkfPoseFix>& fixes = explorer.ekf_pose_fixes();
-      laser_graph_json = RunBackEnd(world, o, log, estimated, fixes, out, "_smoothed",
-                                    std::numeric_limits<double>::infinity(),
-                                    args.laser_graph_visits, o.rbpf.threads);
+      laser_graph_json =
+          RunBackEnd(world, o, log, estimated, fixes, out, "_smoothed",
+                     std::numeric_limits<double>::infinity(), args.laser_graph_visits,
+                     o.rbpf.threads, args.laser_graph_cameras);
       if (args.laser_graph_at_m > 0.0) {
         laser_graph_at_json =
             RunBackEnd(world, o, log, estimated, fixes, out, "_smoothed_at", args.laser_graph_at_m,
-                       args.laser_graph_visits, o.rbpf.threads);
+                       args.laser_graph_visits, o.rbpf.threads, args.laser_graph_cameras);
       }
     } catch (const std::exception& e) {
       // The run's own results stay; the back end's failure is reported.
@@ -384,6 +386,10 @@ void AddExploreCommand(CLI::App* app, CommandRunner* selected) {
                  "trajectory); 1 searches only the nearest keyframe")
       ->check(CLI::Range(1, 10))
       ->capture_default_str();
+  ex->add_flag("--laser-graph-cameras,!--no-laser-graph-cameras", args->laser_graph_cameras,
+               "where the back end closes a loop the filter missed, the camera detections join "
+               "its graph (cameras seen before and after tell which side of the loop drifted; "
+               "on by default)");
   ex->add_flag("--save-log", args->save_log,
                "also write run.log.gz (the whole simulated run: odometry, scans, detections, "
                "truth; a CARMEN run log that slam, calibrate and crosscheck read) and "

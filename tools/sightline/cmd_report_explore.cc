@@ -534,9 +534,10 @@ void AddBackEndToPaired(const std::vector<std::string>& roots, const Table& tria
     // compared_at_m is the shorter run's distance as printed (6 digits).
     const bool shorter = !(total > d * (1.0 + 1e-5) + 1e-6);
     try {
-      blocks[row][base ? 0 : 1] = BackEndOfSavedRun(
-          dir, "", shorter ? std::numeric_limits<double>::infinity() : d,
-          laser_graph::LaserGraphOptions{}.max_visits_per_attempt, 1, dir, "_smoothed_vs_" + other);
+      blocks[row][base ? 0 : 1] =
+          BackEndOfSavedRun(dir, "", shorter ? std::numeric_limits<double>::infinity() : d,
+                            laser_graph::LaserGraphOptions{}.max_visits_per_attempt, 1, dir,
+                            "_smoothed_vs_" + other, true);
     } catch (const std::exception& e) {
       errors[row] = e.what();
     }

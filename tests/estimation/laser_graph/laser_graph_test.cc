@@ -192,6 +192,105 @@ TEST(LaserGraph, PullsASlippedTrajectoryBackWhenTheLoopCloses) {
   EXPECT_LT(disagreements(fixed), disagreements(broken));
 }
 
+// The hospital demo drive with the world's camera network: a camera seen
+// before a slip and again after it tells which side of the missed loop
+// drifted, which the scan closures alone cannot (above: the correction
+// spreads along the loop).
+TEST(LaserGraph, CamerasTellTheDriftedSideOfAMissedLoop) {
+  World world = io::ReadWorldFile(testing::DataPath("worlds/hospital/world.yaml"));
+  sim::Simulator sim(world, {}, 3);
+  sim.DrivePath(io::ReadPathFile(testing::DataPath("worlds/hospital/demo_path.txt")));
+  const RunLog& log = sim.log();
+  ASSERT_GT(log.detections.size(), 1000u);
+  const std::vector<Keyframe> truth = TrueKeyframes(log);
+  size_t from = 0;
+  for (size_t k = 0; k < truth.size(); ++k) {
+    const Pose2& p = truth[k].pose_map_robot;
+    if (p.x < -3.0 && p.y < -15.0) {
+      from = k;
+      break;
+    }
+  }
+  ASSERT_GT(from, 0u);
+  const Pose2 slip(0.0, -0.3, 0.012);
+  const std::vector<Keyframe> slipped = Slipped(truth, from, slip);
+  // The cameras where the slipped filter's EKF would have put them: a camera
+  // first seen after the slip, slipped with the trajectory.
+  const Pose2 pivot(truth[from].pose_map_robot.x, truth[from].pose_map_robot.y, 0.0);
+  const Pose3 slipped_frame = Pose3FromPose2(pivot * slip * pivot.Inverse());
+  std::vector<CameraStart> starts;
+  for (const CameraSpec& c : world.cameras) {
+    double first_seen = std::numeric_limits<double>::infinity();
+    for (const TargetDetection& d : log.detections) {
+      if (d.camera_id == c.id) first_seen = std::min(first_seen, d.time_s);
+    }
+    if (!std::isfinite(first_seen)) continue;
+    const bool after = first_seen >= truth[from].time_s;
+    starts.push_back(
+        {c.id, c.intrinsics, after ? slipped_frame * c.pose_map_camera : c.pose_map_camera});
+  }
+  ASSERT_GE(starts.size(), 6u);
+  // Stage 2's cameras: those starts, their frames at the stage-1 solution.
+  int calls = 0;
+  const CameraSource source = [&](const std::vector<Pose2>& solution) {
+    ++calls;
+    std::vector<Keyframe> at = slipped;
+    for (size_t k = 0; k < at.size(); ++k) at[k].pose_map_robot = solution[k];
+    return CameraConstraintsFromLog(log, at, world.target, starts, world.odometry_noise,
+                                    world.pixel_noise_stddev_px, world.start_pose_map_robot,
+                                    std::numeric_limits<double>::infinity());
+  };
+  const CameraConstraints frames = CameraConstraintsFromLog(
+      log, slipped, world.target, starts, world.odometry_noise, world.pixel_noise_stddev_px,
+      world.start_pose_map_robot, std::numeric_limits<double>::infinity());
+  EXPECT_GT(frames.frames.size(), 500u);
+  for (const CameraFrame& f : frames.frames) {
+    ASSERT_GE(f.corners.size(), 4u);
+    ASSERT_EQ(f.corners.size() % 4, 0u);
+  }
+
+  const LaserGraphResult alone =
+      SmoothLaserGraph(slipped, grid::GridOptions(), LaserGraphOptions());
+  const LaserGraphResult with =
+      SmoothLaserGraph(slipped, grid::GridOptions(), LaserGraphOptions(), source);
+  EXPECT_EQ(calls, 1);
+  ASSERT_GE(alone.accepted - alone.agreed, 2);  // the missed loop is found either way
+  EXPECT_FALSE(alone.cameras_used);
+  EXPECT_TRUE(with.cameras_used);
+  const Errors before = ErrorsAgainst(truth, PosesOf(slipped));
+  const Errors a = ErrorsAgainst(truth, alone.poses);
+  const Errors w = ErrorsAgainst(truth, with.poses);
+  // Measured: RMS 0.32 m slipped, 0.26 m with the closures alone, 0.15 m
+  // with the cameras; largest 0.55, 0.51 and 0.25 m.
+  EXPECT_LT(w.rms_m, 0.7 * a.rms_m) << "alone " << a.rms_m << ", before " << before.rms_m;
+  EXPECT_LT(w.max_m, 0.7 * a.max_m) << "alone " << a.max_m;
+  // The cameras come out where they are, the slipped ones pulled back.
+  ASSERT_EQ(with.camera_poses.size(), starts.size());
+  std::vector<double> errors;
+  for (size_t c = 0; c < starts.size(); ++c) {
+    for (const CameraSpec& spec : world.cameras) {
+      if (spec.id == starts[c].id)
+        errors.push_back(
+            (with.camera_poses[c].translation() - spec.pose_map_camera.translation()).norm());
+    }
+  }
+  std::sort(errors.begin(), errors.end());
+  // Measured: 1.9-26 cm, median 7 cm; the slipped starts were up to half a
+  // metre off.
+  EXPECT_LT(errors[errors.size() / 2], 0.1);
+  EXPECT_LT(errors.back(), 0.35);
+
+  // Without a loop the filter missed the cameras stay out of the graph (the
+  // source is not even asked): the right trajectory comes back exactly.
+  calls = 0;
+  const LaserGraphResult kept =
+      SmoothLaserGraph(truth, grid::GridOptions(), LaserGraphOptions(), source);
+  EXPECT_EQ(calls, 0);
+  EXPECT_FALSE(kept.cameras_used);
+  EXPECT_EQ(kept.agreed, kept.accepted);
+  EXPECT_LT(ErrorsAgainst(truth, kept.poses).max_m, 1e-6);
+}
+
 TEST(LaserGraph, AFeaturelessCorridorGivesNoClosureAndNoHarm) {
   // The corridor world without loops, driven east and back: the way back
   // passes the same walls, but where they have no features a match fits
