@@ -33,6 +33,11 @@
 //     end point, GMapping's rule, scores -through_wall_penalty), so a loop
 //     the filter missed by most of a metre is found; the result is polished
 //     by the point-to-line matcher (rbpf::ScanMatcher::MapRefine).
+//   * camera frames (stage 2, only once the graph closes a loop the filter
+//     missed, and only with a CameraSource): the camera network's
+//     detections of the robot's target, each camera an SE(3) node, so that a
+//     camera seen on both sides of the loop says which side drifted (see
+//     CameraConstraints below).
 // A match becomes an edge only if it is good and unique: enough of the scan
 // on the submap's walls (min_score, min_matched_fraction), and the offsets
 // that fit nearly as well as the best (near_best of its score) all within a

@@ -146,6 +146,18 @@ TEST(CliBackend, AtADistanceAndWithOtherVisitsAsExploreWouldRunIt) {
   EXPECT_EQ(g["visits_per_attempt"], 1);
   EXPECT_LE(g["attempts"].get<int>(), s["laser_graph"]["attempts"].get<int>());
   EXPECT_EQ(g["keyframes"], s["laser_graph"]["keyframes"]);
+
+  // Cameras in the graph are on by default; this run closes no loop its
+  // filter missed, so they stayed out, and turning them off changes nothing.
+  EXPECT_EQ(s["laser_graph"]["cameras_in_graph"], true);
+  EXPECT_EQ(s["laser_graph"]["cameras_used"], false);
+  const std::string off = testing::ScratchDir() + "/backend_no_cameras";
+  const testing::CliResult n = testing::RunCli({"backend", "--run", run, "--world", World(),
+                                                "--no-cameras", "--threads", "1", "--out", off});
+  ASSERT_EQ(n.code, kExitOk) << n.err;
+  const nlohmann::json c = ReadJson(off + "/backend.json")["laser_graph"];
+  EXPECT_EQ(c["cameras_in_graph"], false);
+  ExpectSameBackEnd(s["laser_graph"], c);
 }
 
 TEST(CliBackend, ARunWithoutItsSavedLogIsAnErrorSayingHowToKeepIt) {

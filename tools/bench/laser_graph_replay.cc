@@ -22,7 +22,9 @@
 // summary.json is printed next to them). With --up-to-m, only the part of the
 // run up to that true distance is used (the final best particle's ancestry
 // there, which is a little better than what the filter believed at the time).
-// Prints one JSON object per run.
+// Prints one JSON object per run. It runs the graph without its camera stage
+// (laser_graph::CameraSource); `sightline backend` runs explore's whole back
+// end on runs saved with `explore --save-log`, with the run's own scans.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
