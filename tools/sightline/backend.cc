@@ -254,7 +254,7 @@ void SaveRunForBackEnd(const std::string& dir, const std::string& world_file, co
 nlohmann::json BackEndOfSavedRun(const std::string& dir, const std::string& world_file_in,
                                  double up_to_m, int visits_per_attempt, int threads,
                                  const fs::path& out, const std::string& suffix,
-                                 bool cameras_in_graph) {
+                                 bool cameras_in_graph, nlohmann::json* run_summary) {
   const fs::path run(dir);
   const std::string summary_file = (run / "summary.json").string();
   nlohmann::json s;
@@ -263,6 +263,7 @@ nlohmann::json BackEndOfSavedRun(const std::string& dir, const std::string& worl
   } catch (const nlohmann::json::exception& e) {
     throw InputError(summary_file, 0, std::string("not valid JSON: ") + e.what());
   }
+  if (run_summary != nullptr) *run_summary = s;
   std::string world_file = world_file_in;
   if (world_file.empty()) {
     world_file = StringField(s, summary_file, "world");

@@ -63,10 +63,11 @@ void SaveRunForBackEnd(const std::string& dir, const std::string& world_file, co
 // writes the back end's files into 'out' with 'suffix'. Throws InputError
 // naming the file for a run that was not saved, cannot be replayed
 // (--ekf-motion other than fix) or whose files do not fit together.
+// 'run_summary', if given, receives the run's summary.json.
 nlohmann::json BackEndOfSavedRun(const std::string& dir, const std::string& world_file,
                                  double up_to_m, int visits_per_attempt, int threads,
                                  const std::filesystem::path& out, const std::string& suffix,
-                                 bool cameras_in_graph);
+                                 bool cameras_in_graph, nlohmann::json* run_summary = nullptr);
 
 // The world's cameras as 'ekf' estimates them, in the calibrate format
 // (unmapped cameras unseen).

@@ -37,15 +37,10 @@ struct BackendArgs {
 
 int RunBackend(const BackendArgs& a) {
   const double up_to_m = a.at_m > 0.0 ? a.at_m : std::numeric_limits<double>::infinity();
+  nlohmann::json s;
   const nlohmann::json block =
       BackEndOfSavedRun(a.run, a.world, up_to_m, a.visits, a.threads, fs::path(a.out),
-                        a.at_m > 0.0 ? "_smoothed_at" : "_smoothed", a.cameras_in_graph);
-  nlohmann::json s;
-  try {
-    s = nlohmann::json::parse(io::ReadTextFile((fs::path(a.run) / "summary.json").string()));
-  } catch (const std::exception&) {
-    s = nlohmann::json::object();  // read once already: not reached
-  }
+                        a.at_m > 0.0 ? "_smoothed_at" : "_smoothed", a.cameras_in_graph, &s);
   const nlohmann::json result{{"run", a.run},
                               {"world", a.world.empty() ? s.value("world", "") : a.world},
                               {"seed", s.value("seed", nlohmann::json(nullptr))},

@@ -64,6 +64,16 @@ std::vector<Keyframe> Slipped(std::vector<Keyframe> kf, size_t from, const Pose2
   return kf;
 }
 
+// The first keyframe halfway down the hospital's west corridor (y < -15),
+// where the slip tests make the trajectory slip; 0 if there is none.
+size_t WestCorridorKeyframe(const std::vector<Keyframe>& kf) {
+  for (size_t k = 0; k < kf.size(); ++k) {
+    const Pose2& p = kf[k].pose_map_robot;
+    if (p.x < -3.0 && p.y < -15.0) return k;
+  }
+  return 0;
+}
+
 struct Errors {
   double max_m = 0.0, rms_m = 0.0;
 };
@@ -121,14 +131,7 @@ TEST(LaserGraph, PullsASlippedTrajectoryBackWhenTheLoopCloses) {
   // back along it and turns 0.012 rad, as infogain seed 25's filter did:
   // by the time the drive is back in the lobby it is half a metre off, a
   // loop the filter could not close.
-  size_t from = 0;
-  for (size_t k = 0; k < truth.size(); ++k) {
-    const Pose2& p = truth[k].pose_map_robot;
-    if (p.x < -3.0 && p.y < -15.0) {
-      from = k;
-      break;
-    }
-  }
+  const size_t from = WestCorridorKeyframe(truth);
   ASSERT_GT(from, 0u);
   const std::vector<Keyframe> slipped = Slipped(truth, from, Pose2(0.0, -0.3, 0.012));
   const Errors before = ErrorsAgainst(truth, PosesOf(slipped));
@@ -203,14 +206,7 @@ TEST(LaserGraph, CamerasTellTheDriftedSideOfAMissedLoop) {
   const RunLog& log = sim.log();
   ASSERT_GT(log.detections.size(), 1000u);
   const std::vector<Keyframe> truth = TrueKeyframes(log);
-  size_t from = 0;
-  for (size_t k = 0; k < truth.size(); ++k) {
-    const Pose2& p = truth[k].pose_map_robot;
-    if (p.x < -3.0 && p.y < -15.0) {
-      from = k;
-      break;
-    }
-  }
+  const size_t from = WestCorridorKeyframe(truth);
   ASSERT_GT(from, 0u);
   const Pose2 slip(0.0, -0.3, 0.012);
   const std::vector<Keyframe> slipped = Slipped(truth, from, slip);
