@@ -124,6 +124,14 @@ int main(int argc, char** argv) {
     ++arg;
     return v;
   };
+  // A flag's whole-number value of at least 'min', or a usage error.
+  const auto integer = [&](const std::string& flag, int min) {
+    const double v = value(flag);
+    if (v < min || v != std::floor(v)) {
+      throw std::invalid_argument(flag + " needs an integer >= " + std::to_string(min));
+    }
+    return static_cast<int>(v);
+  };
   try {
     for (; arg < argc; ++arg) {
       const std::string a = argv[arg];
@@ -137,15 +145,9 @@ int main(int argc, char** argv) {
       } else if (a == "--loop-sigma-m") {
         loop_sigma_m = value(a);
       } else if (a == "--visits") {
-        const double v = value(a);
-        if (v < 1 || v != std::floor(v))
-          throw std::invalid_argument("--visits needs an integer >= 1");
-        visits = static_cast<int>(v);
+        visits = integer(a, 1);
       } else if (a == "--min-support") {
-        const double v = value(a);
-        if (v < 0 || v != std::floor(v))
-          throw std::invalid_argument("--min-support needs an integer >= 0");
-        min_support = static_cast<int>(v);
+        min_support = integer(a, 0);
       } else if (a == "--keep-agreed") {
         keep_agreed = true;
       } else if (a == "--closures") {
