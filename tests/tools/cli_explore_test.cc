@@ -130,6 +130,8 @@ TEST(CliExplore, SensorOverridesReachTheRunAndItsSummary) {
                                                 "0.25",
                                                 "--observation-gain",
                                                 "2",
+                                                "--fallback-detour",
+                                                "0.5",
                                                 "--rbpf-motion-alphas",
                                                 "0.02",
                                                 "0.004",
@@ -145,6 +147,7 @@ TEST(CliExplore, SensorOverridesReachTheRunAndItsSummary) {
   EXPECT_DOUBLE_EQ(s["proposal_information_scale"].get<double>(), 0.05);
   EXPECT_DOUBLE_EQ(s["resample_threshold"].get<double>(), 0.25);
   EXPECT_DOUBLE_EQ(s["observation_gain"].get<double>(), 2.0);
+  EXPECT_DOUBLE_EQ(s["fallback_detour"].get<double>(), 0.5);
   // The RBPF's motion model as given, then scaled with the odometry noise.
   const std::vector<double> alphas = s["rbpf_motion_alphas"].get<std::vector<double>>();
   ASSERT_EQ(alphas.size(), 4u);
@@ -159,9 +162,9 @@ TEST(CliExplore, SensorOverridesReachTheRunAndItsSummary) {
   EXPECT_EQ(bad.code, kExitUsage) << bad.err;
   EXPECT_NE(bad.err.find("--odometry-noise-scale"), std::string::npos) << bad.err;
   // NaN passes CLI11's own ranges; these options refuse it.
-  for (const char* option :
-       {"--alpha", "--odometry-noise-scale", "--proposal-information-scale", "--rbpf-fix-floor",
-        "--camera-fix-inflation", "--resample-threshold", "--observation-gain"}) {
+  for (const char* option : {"--alpha", "--odometry-noise-scale", "--proposal-information-scale",
+                             "--rbpf-fix-floor", "--camera-fix-inflation", "--resample-threshold",
+                             "--observation-gain", "--fallback-detour"}) {
     const testing::CliResult nan =
         testing::RunCli({"explore", "--world", testing::DataPath("worlds/corridor/world.yaml"),
                          option, "nan", "--out", out + "_nan"});
@@ -174,11 +177,24 @@ TEST(CliExplore, SensorOverridesReachTheRunAndItsSummary) {
   EXPECT_NE(threshold.code, kExitOk);
   EXPECT_NE(threshold.err.find("resample_threshold must be in [0, 1]"), std::string::npos)
       << threshold.err;
+  // The 4-number options name a bad value, and say when fewer were given
+  // (the next option would be read as the fourth).
   const testing::CliResult alphas_nan = testing::RunCli(
       {"explore", "--world", testing::DataPath("worlds/corridor/world.yaml"),
        "--rbpf-motion-alphas", "nan", "0.01", "0.01", "0.01", "--out", out + "_alphas"});
-  EXPECT_NE(alphas_nan.code, kExitOk);
-  EXPECT_NE(alphas_nan.err.find("motion alphas must be >= 0"), std::string::npos) << alphas_nan.err;
+  EXPECT_EQ(alphas_nan.code, kExitUsage) << alphas_nan.err;
+  EXPECT_NE(alphas_nan.err.find("--rbpf-motion-alphas: each of its 4 values must be a finite "
+                                "number at least 0, not 'nan'"),
+            std::string::npos)
+      << alphas_nan.err;
+  const testing::CliResult alphas_three =
+      testing::RunCli({"explore", "--world", testing::DataPath("worlds/corridor/world.yaml"),
+                       "--ekf-motion-alphas", "1e-5", "1e-7", "1e-4", "--out", out + "_three"});
+  EXPECT_EQ(alphas_three.code, kExitUsage) << alphas_three.err;
+  EXPECT_NE(alphas_three.err.find("--ekf-motion-alphas: takes 4 numbers, and '--out' is the next "
+                                  "option: fewer were given"),
+            std::string::npos)
+      << alphas_three.err;
 }
 
 // --rbpf-fix-floor weakens the RBPF's pose fixes of the camera EKF: with

@@ -593,7 +593,7 @@ void AddCalibrateCommand(CLI::App* app, CommandRunner* selected) {
                   "noise of the --trajectory's motions: the 4 alphas of the odometry model "
                   "(Probabilistic Robotics Table 5.6) per ODOM increment")
       ->expected(4)
-      ->check(CLI::NonNegativeNumber)
+      ->check(NonNegativeValues(4))
       ->capture_default_str();
   sub->add_flag("--intrinsics-from-images", args->intrinsics_from_images,
                 "estimate the intrinsics of every camera with images from them, even where the "

@@ -545,7 +545,7 @@ void AddCrosscheckCommand(CLI::App* app, CommandRunner* selected) {
                   "noise of --trajectory: Table 5.6 alphas per ODOM increment (its random-walk "
                   "covariance in the comparison; its constraints with --fuse-trajectory)")
       ->expected(4)
-      ->check(CLI::NonNegativeNumber)
+      ->check(NonNegativeValues(4))
       ->capture_default_str();
   sub->add_option("--motion", args->motion,
                   "motion input of both the EKF and the smoother: the log's odometry, or "

@@ -226,6 +226,7 @@ int RunExplore(ExploreArgs args) {
       {"world", args.world},
       {"strategy", o.strategy_name},
       {"alpha", o.strategy.alpha},
+      {"fallback_detour", o.strategy.fallback_detour},
       {"seed", args.seed},
       {"replan_after_m", args.loop.max_execution_m >= 1e9
                              ? nlohmann::json(nullptr)
@@ -346,6 +347,12 @@ void AddExploreCommand(CLI::App* app, CommandRunner* selected) {
   ex->add_option("--gain-samples", o.strategy.gain_samples,
                  "particles drawn per action for E[I] (Stachniss Eq. 20 uses 1)")
       ->capture_default_str();
+  ex->add_option("--fallback-detour", o.strategy.fallback_detour,
+                 "infogain, when no action is worth its cost: the frontier with the highest "
+                 "expected utility among those at most this fraction dearer than the nearest "
+                 "(0: the nearest frontier)")
+      ->check(FiniteNumber(0.0, true))
+      ->capture_default_str();
   ex->add_option("--threads", o.strategy.threads, "worker threads, 0 = all cores")
       ->capture_default_str();
   ex->add_option("--laser-range", args->laser_range_m,
@@ -407,10 +414,12 @@ void AddExploreCommand(CLI::App* app, CommandRunner* selected) {
   ex->add_option("--rbpf-motion-alphas", o.rbpf.motion_alphas,
                  "the RBPF's motion model: the 4 alphas of the odometry model (Probabilistic "
                  "Robotics Table 5.6) applied to the whole increment between two filter updates")
+      ->check(NonNegativeValues(4))
       ->capture_default_str();
   ex->add_option("--ekf-motion-alphas", o.corrected_motion_alphas,
                  "noise of the camera EKF's motion input, the RBPF-corrected pose: the 4 alphas "
                  "of the odometry model (Probabilistic Robotics Table 5.6) per increment")
+      ->check(NonNegativeValues(4))
       ->capture_default_str();
   ex->add_option("--out", args->out, "output directory")->required();
 }

@@ -20,6 +20,20 @@ CLI::Validator FiniteNumber(double min, bool strict) {
       "NUMBER " + bound);
 }
 
+CLI::Validator NonNegativeValues(int count) {
+  const std::string n = std::to_string(count);
+  return CLI::Validator(
+      [n](std::string& text) -> std::string {
+        double v = 0.0;
+        if (CLI::detail::lexical_cast(text, v) && std::isfinite(v) && v >= 0.0) return "";
+        if (text.size() > 1 && text[0] == '-' && !CLI::detail::lexical_cast(text, v))
+          return "takes " + n + " numbers, and '" + text + "' is the next option: fewer were given";
+        return "each of its " + n + " values must be a finite number at least 0, not '" + text +
+               "'";
+      },
+      n + " NUMBERS at least 0");
+}
+
 CLI::App* AddCommand(CLI::App* app, const std::string& name, const std::string& description,
                      CommandRunner* selected, CommandRunner run) {
   CLI::App* sub = app->add_subcommand(name, description);

@@ -44,6 +44,11 @@ void AddReportCommand(CLI::App* app, CommandRunner* selected);
 // 'strict', above it).
 CLI::Validator FiniteNumber(double min, bool strict);
 
+// Each of an option's 'count' values: a finite number at least 0. A value
+// that looks like the next option says that fewer than 'count' were given
+// (CLI11 alone reports "Could not convert: --opt = 1,2,3,--out").
+CLI::Validator NonNegativeValues(int count);
+
 // Builds the whole tool; main() and the CLI tests call it.
 int RunSightline(int argc, char** argv);
 
