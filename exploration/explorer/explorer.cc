@@ -107,38 +107,34 @@ void Explorer::FixEkfPose() {
 }
 
 void Explorer::AddDetection(const TargetDetection& d) {
-  if (!pending_tags_.empty() && (d.camera_id != pending_camera_ || d.time_s != pending_time_s_)) {
-    FlushDetections();
-  }
-  pending_camera_ = d.camera_id;
-  pending_time_s_ = d.time_s;
-  pending_tags_.push_back({d.tag_id, d.corners_px});
+  if (pending_.EndedBy(d)) FlushDetections();
+  pending_.Add(d);
 }
 
 void Explorer::FlushDetections() {
-  if (pending_tags_.empty()) return;
+  if (pending_.tags.empty()) return;
   // The camera as it was before this detection: its fix of the RBPF must not
   // contain the detection twice.
-  const bool was_mapped = options_.camera_fixes_rbpf && ekf_.IsMapped(pending_camera_);
+  const bool was_mapped = options_.camera_fixes_rbpf && ekf_.IsMapped(pending_.camera_id);
   Pose3 camera_pose;
   camnet::Matrix6d camera_cov;
   if (was_mapped) {
-    camera_pose = ekf_.camera_pose(pending_camera_);
-    camera_cov = ekf_.camera_covariance(pending_camera_);
+    camera_pose = ekf_.camera_pose(pending_.camera_id);
+    camera_cov = ekf_.camera_covariance(pending_.camera_id);
   }
-  const camnet::UpdateReport r = ekf_.Update(pending_camera_, pending_tags_);
+  const camnet::UpdateReport r = ekf_.Update(pending_.camera_id, pending_.tags);
   ++outcomes_[camnet::OutcomeName(r.outcome)];
   if (was_mapped && r.outcome == camnet::DetectionOutcome::kUpdated && rbpf_.initialized()) {
     FixRbpfFromCamera(camera_pose, camera_cov);
   }
-  pending_tags_.clear();
+  pending_.tags.clear();
 }
 
 void Explorer::FixRbpfFromCamera(const Pose3& camera_pose, const camnet::Matrix6d& camera_cov) {
   // Only the tags the EKF would use (known ids); it accepted the group.
   std::vector<Eigen::Vector3d> points;
   std::vector<Eigen::Vector2d> pixels;
-  for (const camnet::TagObservation& t : pending_tags_) {
+  for (const camnet::TagObservation& t : pending_.tags) {
     const auto corners = target_corners_.find(t.tag_id);
     if (corners == target_corners_.end()) continue;
     for (size_t c = 0; c < 4; ++c) {
@@ -148,7 +144,7 @@ void Explorer::FixRbpfFromCamera(const Pose3& camera_pose, const camnet::Matrix6
   }
   const camnet::NetworkCamera* camera = nullptr;
   for (const camnet::NetworkCamera& c : ekf_.network()) {
-    if (c.id == pending_camera_) camera = &c;
+    if (c.id == pending_.camera_id) camera = &c;
   }
   if (points.empty() || camera == nullptr) return;
   Eigen::Matrix3d rbpf_cov;
@@ -166,8 +162,8 @@ void Explorer::FixRbpfFromCamera(const Pose3& camera_pose, const camnet::Matrix6
                           NormalizeAngle(z.yaw - rbpf_pose.yaw));
   const Eigen::Matrix3d r = options_.camera_fix_inflation * implied.covariance;
   if (!(d.dot((r + rbpf_cov).ldlt().solve(d)) <= options_.camera_fix_gate_chi2)) return;
-  rbpf_.AddPoseFix(z, r, last_odometry_, pending_camera_);
-  camera_fixes_.push_back({pending_time_s_, pending_camera_, z, implied.covariance});
+  rbpf_.AddPoseFix(z, r, last_odometry_, pending_.camera_id);
+  camera_fixes_.push_back({pending_.time_s, pending_.camera_id, z, implied.covariance});
 }
 
 Pose2 Explorer::EstimatedPose() const {
@@ -333,12 +329,10 @@ camnet::CameraNetworkEkf ReplayCameraEkf(const ExplorerOptions& options, const T
   size_t next_fix = 0;
   bool have_odometry = false;
   Pose2 odometry = initial_pose_map_robot;
-  std::string camera;
-  double camera_time_s = 0.0;
-  std::vector<camnet::TagObservation> tags;
+  DetectionGroup group;
   const auto flush = [&] {
-    if (!tags.empty()) ekf.Update(camera, tags);
-    tags.clear();
+    if (!group.tags.empty()) ekf.Update(group.camera_id, group.tags);
+    group.tags.clear();
   };
   for (const RunLog::MessageRef& ref : log.order) {
     double time_s = 0.0;
@@ -366,10 +360,8 @@ camnet::CameraNetworkEkf ReplayCameraEkf(const ExplorerOptions& options, const T
       }
     } else {
       const TargetDetection& d = log.detections[ref.index];
-      if (!tags.empty() && (d.camera_id != camera || d.time_s != camera_time_s)) flush();
-      camera = d.camera_id;
-      camera_time_s = d.time_s;
-      tags.push_back({d.tag_id, d.corners_px});
+      if (group.EndedBy(d)) flush();
+      group.Add(d);
     }
     if (next_fix < fixes.size() && fixes[next_fix].time_s < time_s) {
       throw InputError("camera EKF replay: the fix at t=" + std::to_string(fixes[next_fix].time_s) +

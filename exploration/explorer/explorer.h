@@ -173,6 +173,23 @@ struct EkfPoseFix {
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Identity();
 };
 
+// The tags one camera saw at one time, one EKF update: how Explorer and
+// ReplayCameraEkf group the detections they are fed.
+struct DetectionGroup {
+  std::string camera_id;
+  double time_s = 0.0;
+  std::vector<camnet::TagObservation> tags;
+  // Whether 'd' belongs to another update than the pending tags.
+  bool EndedBy(const TargetDetection& d) const {
+    return !tags.empty() && (d.camera_id != camera_id || d.time_s != time_s);
+  }
+  void Add(const TargetDetection& d) {
+    camera_id = d.camera_id;
+    time_s = d.time_s;
+    tags.push_back({d.tag_id, d.corners_px});
+  }
+};
+
 class Explorer {
  public:
   // 'initial_pose_map_robot' is where the robot starts in the map; the
@@ -232,10 +249,8 @@ class Explorer {
   Pose2 start_;
   bool have_odometry_ = false;
   Pose2 last_odometry_;
-  Pose2 last_ekf_motion_;  // the pose the EKF last predicted to
-  std::string pending_camera_;
-  double pending_time_s_ = 0.0;
-  std::vector<camnet::TagObservation> pending_tags_;
+  Pose2 last_ekf_motion_;   // the pose the EKF last predicted to
+  DetectionGroup pending_;  // the detections of the EKF's next update
   std::map<std::string, int> outcomes_;
   int decisions_ = 0;
   std::vector<CameraFix> camera_fixes_;
