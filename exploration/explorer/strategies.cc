@@ -170,22 +170,6 @@ class InfoGainStrategy final : public Strategy {
       const double band =
           (1.0 + options_.fallback_detour) * c[static_cast<size_t>(cheapest_exploration)].cost;
       int pick = cheapest_exploration;
-      if (options_.fallback_rate) {
-        const auto rate = [&](size_t i) {
-          return c[i].gain->total_nats / std::max(c[i].cost, 1e-9);
-        };
-        for (size_t i = 0; i < c.size(); ++i) {
-          if (c[i].kind != ActionKind::kExploration ||
-              c[i].gain->total_nats < options_.min_exploration_gain_nats) {
-            continue;
-          }
-          if (rate(i) > rate(static_cast<size_t>(pick))) pick = static_cast<int>(i);
-        }
-        return Choose(ctx, pick,
-                      "no action worth its cost (best expected utility " +
-                          std::to_string(b.utility) +
-                          "); unknown area left: the frontier with the highest gain per cost");
-      }
       for (size_t i = 0; i < c.size(); ++i) {
         if (c[i].kind != ActionKind::kExploration || c[i].cost > band ||
             c[i].gain->total_nats < options_.min_exploration_gain_nats) {

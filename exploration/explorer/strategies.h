@@ -58,11 +58,6 @@ struct StrategyOptions {
   // path costs at most (1 + fallback_detour) times the cheapest one's. 0:
   // the cheapest (Yamauchi's nearest frontier).
   double fallback_detour = 0.0;
-  // infogain, when nothing is worth its cost but unknown area is left: the
-  // exploration action with the highest expected gain per unit of path cost
-  // instead (the first to become worth its cost as alpha is lowered;
-  // fallback_detour is then unused).
-  bool fallback_rate = false;
 };
 
 struct Decision {

@@ -132,8 +132,6 @@ TEST(CliExplore, SensorOverridesReachTheRunAndItsSummary) {
                                                 "2",
                                                 "--fallback-detour",
                                                 "0.5",
-                                                "--fallback",
-                                                "rate",
                                                 "--rbpf-motion-alphas",
                                                 "0.02",
                                                 "0.004",
@@ -150,7 +148,6 @@ TEST(CliExplore, SensorOverridesReachTheRunAndItsSummary) {
   EXPECT_DOUBLE_EQ(s["resample_threshold"].get<double>(), 0.25);
   EXPECT_DOUBLE_EQ(s["observation_gain"].get<double>(), 2.0);
   EXPECT_DOUBLE_EQ(s["fallback_detour"].get<double>(), 0.5);
-  EXPECT_EQ(s["fallback"], "rate");
   // The RBPF's motion model as given, then scaled with the odometry noise.
   const std::vector<double> alphas = s["rbpf_motion_alphas"].get<std::vector<double>>();
   ASSERT_EQ(alphas.size(), 4u);

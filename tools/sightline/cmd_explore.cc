@@ -39,7 +39,6 @@ struct ExploreArgs {
   std::string proposal = "laplace";
   std::string ekf_motion = "fix";
   std::string camera_fixes = "off";
-  std::string fallback = "nearest";
   bool laser_graph = true;
   double laser_graph_at_m = 0.0;  // > 0: also the back end on the run up to this distance
   int laser_graph_visits = laser_graph::LaserGraphOptions{}.max_visits_per_attempt;
@@ -74,7 +73,6 @@ int RunExplore(ExploreArgs args) {
       : args.ekf_motion == "odometry" ? exploration::ExplorerOptions::EkfMotion::kOdometry
                                       : exploration::ExplorerOptions::EkfMotion::kRbpfFix;
   o.camera_fixes_rbpf = args.camera_fixes == "on";
-  o.strategy.fallback_rate = args.fallback == "rate";
   const std::vector<camnet::NetworkCamera> cameras = NetworkCameras(world);
   sim::SimulatorOptions sim_options;
   sim::Simulator simulator(world, sim_options, args.seed);
@@ -228,7 +226,6 @@ int RunExplore(ExploreArgs args) {
       {"world", args.world},
       {"strategy", o.strategy_name},
       {"alpha", o.strategy.alpha},
-      {"fallback", o.strategy.fallback_rate ? "rate" : "nearest"},
       {"fallback_detour", o.strategy.fallback_detour},
       {"seed", args.seed},
       {"replan_after_m", args.loop.max_execution_m >= 1e9
@@ -349,12 +346,6 @@ void AddExploreCommand(CLI::App* app, CommandRunner* selected) {
       ->capture_default_str();
   ex->add_option("--gain-samples", o.strategy.gain_samples,
                  "particles drawn per action for E[I] (Stachniss Eq. 20 uses 1)")
-      ->capture_default_str();
-  ex->add_option("--fallback", args->fallback,
-                 "infogain, when no action is worth its cost: nearest (the nearest frontier, "
-                 "or see --fallback-detour) or rate (the frontier with the highest expected gain "
-                 "per cost, the first worth its cost as alpha is lowered)")
-      ->check(CLI::IsMember({"nearest", "rate"}))
       ->capture_default_str();
   ex->add_option("--fallback-detour", o.strategy.fallback_detour,
                  "infogain, when no action is worth its cost: the frontier with the highest "

@@ -115,37 +115,5 @@ TEST(InfoGainStrategy, FallbackDetourTakesTheBestFrontierNearlyAsCheapAsTheNeare
   EXPECT_EQ(chosen_x(100.0, &reason), 60.0);
 }
 
-TEST(InfoGainStrategy, RateFallbackTakesTheHighestGainPerCost) {
-  // Nothing worth its cost (alpha 0.5). Nearest: x 1 (gain 0.1, cost 1,
-  // utility -0.4); highest utility: x 2 (0.8 for 2: -0.2, 0.4 per cost);
-  // highest gain per cost: x 10 (4.5 for 10: -0.5, 0.45 per cost), the first
-  // to become worth its cost as alpha falls.
-  const EndPointBelief none(100.0, {{1, 0.1}, {2, 0.8}, {10, 4.5}});
-  StrategyOptions o;
-  o.alpha = 0.5;
-  o.threads = 1;
-  o.fallback_rate = true;
-  std::unique_ptr<Strategy> s = MakeStrategy("infogain", o);
-  const Decision d =
-      Decide(none,
-             {Action(ActionKind::kExploration, 1, 1.0), Action(ActionKind::kExploration, 2, 2.0),
-              Action(ActionKind::kExploration, 10, 10.0)},
-             s.get());
-  ASSERT_FALSE(d.done);
-  EXPECT_EQ(d.choice()->goal.x(), 10.0);
-  EXPECT_NE(d.reason.find("gain per cost"), std::string::npos) << d.reason;
-  // Without it: the nearest.
-  o.fallback_rate = false;
-  s = MakeStrategy("infogain", o);
-  EXPECT_EQ(
-      Decide(none,
-             {Action(ActionKind::kExploration, 1, 1.0), Action(ActionKind::kExploration, 2, 2.0),
-              Action(ActionKind::kExploration, 10, 10.0)},
-             s.get())
-          .choice()
-          ->goal.x(),
-      1.0);
-}
-
 }  // namespace
 }  // namespace sightline::exploration
