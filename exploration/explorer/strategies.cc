@@ -165,26 +165,9 @@ class InfoGainStrategy final : public Strategy {
       // 30-40 m trips that predicted 10-30 nats, realized 0.2-0.7 nats of map
       // entropy and 0.01-0.1 % of the area, in a tail of 800 m for the last
       // 5 % of the area.
-      // fallback_detour > 0: of the exploration actions at most that much
-      // dearer than the nearest frontier, the one with the highest utility.
-      const double band =
-          (1.0 + options_.fallback_detour) * c[static_cast<size_t>(cheapest_exploration)].cost;
-      int pick = cheapest_exploration;
-      for (size_t i = 0; i < c.size(); ++i) {
-        if (c[i].kind != ActionKind::kExploration || c[i].cost > band ||
-            c[i].gain->total_nats < options_.min_exploration_gain_nats) {
-          continue;
-        }
-        if (c[i].utility > c[static_cast<size_t>(pick)].utility) pick = static_cast<int>(i);
-      }
-      return Choose(
-          ctx, pick,
-          "no action worth its cost (best expected utility " + std::to_string(b.utility) +
-              "); unknown area left: " +
-              (pick == cheapest_exploration
-                   ? std::string("the nearest frontier")
-                   : "the best frontier within a " + std::to_string(options_.fallback_detour) +
-                         " detour of the nearest"));
+      return Choose(ctx, cheapest_exploration,
+                    "no action worth its cost (best expected utility " + std::to_string(b.utility) +
+                        "); unknown area left: the nearest frontier");
     }
     // Sec. V: with the map complete only the pose uncertainty can still
     // improve; those actions compete, and a bounded number of them run.

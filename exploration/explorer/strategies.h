@@ -53,11 +53,6 @@ struct StrategyOptions {
   // reports it unreachable).
   double min_exploration_gain_nats = -std::numeric_limits<double>::infinity();
   double frontier_match_m = 1.5;  // a frontier keeps its discovery order within this
-  // infogain, when nothing is worth its cost but unknown area is left: the
-  // exploration action with the highest expected utility among those whose
-  // path costs at most (1 + fallback_detour) times the cheapest one's. 0:
-  // the cheapest (Yamauchi's nearest frontier).
-  double fallback_detour = 0.0;
 };
 
 struct Decision {

@@ -130,8 +130,6 @@ TEST(CliExplore, SensorOverridesReachTheRunAndItsSummary) {
                                                 "0.25",
                                                 "--observation-gain",
                                                 "2",
-                                                "--fallback-detour",
-                                                "0.5",
                                                 "--rbpf-motion-alphas",
                                                 "0.02",
                                                 "0.004",
@@ -147,7 +145,6 @@ TEST(CliExplore, SensorOverridesReachTheRunAndItsSummary) {
   EXPECT_DOUBLE_EQ(s["proposal_information_scale"].get<double>(), 0.05);
   EXPECT_DOUBLE_EQ(s["resample_threshold"].get<double>(), 0.25);
   EXPECT_DOUBLE_EQ(s["observation_gain"].get<double>(), 2.0);
-  EXPECT_DOUBLE_EQ(s["fallback_detour"].get<double>(), 0.5);
   // The RBPF's motion model as given, then scaled with the odometry noise.
   const std::vector<double> alphas = s["rbpf_motion_alphas"].get<std::vector<double>>();
   ASSERT_EQ(alphas.size(), 4u);
@@ -162,9 +159,9 @@ TEST(CliExplore, SensorOverridesReachTheRunAndItsSummary) {
   EXPECT_EQ(bad.code, kExitUsage) << bad.err;
   EXPECT_NE(bad.err.find("--odometry-noise-scale"), std::string::npos) << bad.err;
   // NaN passes CLI11's own ranges; these options refuse it.
-  for (const char* option : {"--alpha", "--odometry-noise-scale", "--proposal-information-scale",
-                             "--rbpf-fix-floor", "--camera-fix-inflation", "--resample-threshold",
-                             "--observation-gain", "--fallback-detour"}) {
+  for (const char* option :
+       {"--alpha", "--odometry-noise-scale", "--proposal-information-scale", "--rbpf-fix-floor",
+        "--camera-fix-inflation", "--resample-threshold", "--observation-gain"}) {
     const testing::CliResult nan =
         testing::RunCli({"explore", "--world", testing::DataPath("worlds/corridor/world.yaml"),
                          option, "nan", "--out", out + "_nan"});

@@ -226,7 +226,6 @@ int RunExplore(ExploreArgs args) {
       {"world", args.world},
       {"strategy", o.strategy_name},
       {"alpha", o.strategy.alpha},
-      {"fallback_detour", o.strategy.fallback_detour},
       {"seed", args.seed},
       {"replan_after_m", args.loop.max_execution_m >= 1e9
                              ? nlohmann::json(nullptr)
@@ -346,12 +345,6 @@ void AddExploreCommand(CLI::App* app, CommandRunner* selected) {
       ->capture_default_str();
   ex->add_option("--gain-samples", o.strategy.gain_samples,
                  "particles drawn per action for E[I] (Stachniss Eq. 20 uses 1)")
-      ->capture_default_str();
-  ex->add_option("--fallback-detour", o.strategy.fallback_detour,
-                 "infogain, when no action is worth its cost: the frontier with the highest "
-                 "expected utility among those at most this fraction dearer than the nearest "
-                 "(0: the nearest frontier)")
-      ->check(FiniteNumber(0.0, false))
       ->capture_default_str();
   ex->add_option("--threads", o.strategy.threads, "worker threads, 0 = all cores")
       ->capture_default_str();

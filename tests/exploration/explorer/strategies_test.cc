@@ -84,36 +84,5 @@ TEST(InfoGainStrategy, TakesTheHighestUtilityAndTheNearestFrontierWhenNothingIsW
   EXPECT_TRUE(d.done);
 }
 
-TEST(InfoGainStrategy, FallbackDetourTakesTheBestFrontierNearlyAsCheapAsTheNearest) {
-  // Nothing worth its cost (alpha 0.5): utilities -0.9 (cost 2), -0.3
-  // (cost 3) and -0.2 (cost 60).
-  const EndPointBelief none(100.0, {{2, 0.1}, {3, 1.2}, {60, 29.8}});
-  const std::vector<CandidateAction> c = {Action(ActionKind::kExploration, 3, 3.0),
-                                          Action(ActionKind::kExploration, 2, 2.0),
-                                          Action(ActionKind::kExploration, 60, 60.0)};
-  const auto chosen_x = [&](double detour, std::string* reason) {
-    StrategyOptions o;
-    o.alpha = 0.5;
-    o.threads = 1;
-    o.fallback_detour = detour;
-    std::unique_ptr<Strategy> s = MakeStrategy("infogain", o);
-    const Decision d = Decide(none, c, s.get());
-    EXPECT_FALSE(d.done);
-    *reason = d.reason;
-    return d.choice() == nullptr ? -1.0 : d.choice()->goal.x();
-  };
-  std::string reason;
-  // 0: the nearest frontier.
-  EXPECT_EQ(chosen_x(0.0, &reason), 2.0);
-  EXPECT_NE(reason.find("nearest frontier"), std::string::npos) << reason;
-  // 0.4: only costs up to 2.8 compete, so still the nearest.
-  EXPECT_EQ(chosen_x(0.4, &reason), 2.0);
-  // 1.0: costs up to 4 compete; cost 3 has the higher utility. The far
-  // frontier (the highest utility of all) stays out of the band.
-  EXPECT_EQ(chosen_x(1.0, &reason), 3.0);
-  EXPECT_NE(reason.find("detour"), std::string::npos) << reason;
-  EXPECT_EQ(chosen_x(100.0, &reason), 60.0);
-}
-
 }  // namespace
 }  // namespace sightline::exploration
