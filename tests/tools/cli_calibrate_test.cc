@@ -236,6 +236,15 @@ TEST_F(CalibrateCliTest, CommandLineErrors) {
   const Result bad = Sightline({"calibrate", "--log", empty, "--out", Dir() + "/x"});
   EXPECT_EQ(bad.code, kExitInputError);
   EXPECT_NE(bad.err.find("empty.log"), std::string::npos) << bad.err;
+  // Three of --trajectory-alphas' four numbers: the next option is not read
+  // as the fourth, and the message says how many came.
+  const Result three =
+      Sightline({"calibrate", "--log", Log(), "--trajectory", Dir() + "/run.truth.tum",
+                 "--trajectory-alphas", "1e-5", "1e-7", "1e-4", "--out", Dir() + "/x"});
+  EXPECT_EQ(three.code, kExitUsage);
+  EXPECT_NE(three.err.find("--trajectory-alphas: At least 4 required but received 3"),
+            std::string::npos)
+      << three.err;
 }
 
 // --trajectory: the run's true trajectory (run.truth.tum, what `simulate`
