@@ -329,7 +329,7 @@ camnet::CameraNetworkEkf ReplayCameraEkf(const ExplorerOptions& options, const T
   size_t next_fix = 0;
   bool have_odometry = false;
   Pose2 odometry = initial_pose_map_robot;
-  DetectionGroup group;
+  PendingDetections group;
   const auto flush = [&] {
     if (!group.tags.empty()) ekf.Update(group.camera_id, group.tags);
     group.tags.clear();

@@ -174,8 +174,9 @@ struct EkfPoseFix {
 };
 
 // The tags one camera saw at one time, one EKF update: how Explorer and
-// ReplayCameraEkf group the detections they are fed.
-struct DetectionGroup {
+// ReplayCameraEkf group the detections they are fed (camnet::FilterRunLog
+// groups a log's the same way, keeping indices into it).
+struct PendingDetections {
   std::string camera_id;
   double time_s = 0.0;
   std::vector<camnet::TagObservation> tags;
@@ -249,8 +250,8 @@ class Explorer {
   Pose2 start_;
   bool have_odometry_ = false;
   Pose2 last_odometry_;
-  Pose2 last_ekf_motion_;   // the pose the EKF last predicted to
-  DetectionGroup pending_;  // the detections of the EKF's next update
+  Pose2 last_ekf_motion_;      // the pose the EKF last predicted to
+  PendingDetections pending_;  // the detections of the EKF's next update
   std::map<std::string, int> outcomes_;
   int decisions_ = 0;
   std::vector<CameraFix> camera_fixes_;
