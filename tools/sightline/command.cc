@@ -7,13 +7,20 @@
 
 namespace sightline::cli {
 
+namespace {
+// 'text' is a finite number at least 'min' (above it, with 'strict').
+bool IsFiniteNumber(const std::string& text, double min, bool strict) {
+  double v = 0.0;
+  return CLI::detail::lexical_cast(text, v) && std::isfinite(v) && v >= min &&
+         !(strict && v == min);
+}
+}  // namespace
+
 CLI::Validator FiniteNumber(double min, bool strict) {
   const std::string bound = (strict ? "above " : "at least ") + CLI::detail::to_string(min);
   return CLI::Validator(
       [min, strict, bound](std::string& text) -> std::string {
-        double v = 0.0;
-        if (!CLI::detail::lexical_cast(text, v) || !std::isfinite(v) || v < min ||
-            (strict && v == min))
+        if (!IsFiniteNumber(text, min, strict))
           return "must be a finite number " + bound + ", not '" + text + "'";
         return "";
       },
@@ -24,8 +31,8 @@ CLI::Validator NonNegativeValues(int count) {
   const std::string n = std::to_string(count);
   return CLI::Validator(
       [n](std::string& text) -> std::string {
+        if (IsFiniteNumber(text, 0.0, false)) return "";
         double v = 0.0;
-        if (CLI::detail::lexical_cast(text, v) && std::isfinite(v) && v >= 0.0) return "";
         if (text.size() > 1 && text[0] == '-' && !CLI::detail::lexical_cast(text, v))
           return "takes " + n + " numbers, and '" + text + "' is the next option: fewer were given";
         return "each of its " + n + " values must be a finite number at least 0, not '" + text +
