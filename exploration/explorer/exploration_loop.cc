@@ -190,23 +190,32 @@ void TruthScorer::ScoreMap(const grid::OccupancyGrid& map, GroundTruthScore* s) 
   s->map_error = classified > 0 ? static_cast<double>(wrong) / classified : 0.0;
 }
 
-void TruthScorer::ScoreCameras(const camnet::CameraNetworkEkf& ekf, GroundTruthScore* s) const {
+void TruthScorer::ScoreCameraPoses(const std::map<std::string, Pose3>& cameras,
+                                   GroundTruthScore* s) const {
   std::vector<double> et, er;
-  std::map<std::string, Pose3> true_cameras;
+  for (const auto& [id, p] : cameras) {
+    const CameraSpec* spec = world_.FindCamera(id);
+    if (spec == nullptr) continue;
+    et.push_back((p.translation() - spec->pose_map_camera.translation()).norm());
+    er.push_back(RotationAngleBetween(p.linear(), spec->pose_map_camera.linear()));
+  }
+  s->cameras_mapped = static_cast<int>(et.size());
+  s->camera_median_error_m = Median(et);
+  s->camera_median_error_rad = Median(er);
+}
+
+void TruthScorer::ScoreCameras(const camnet::CameraNetworkEkf& ekf, GroundTruthScore* s) const {
+  std::map<std::string, Pose3> estimated, true_cameras;
   s->cameras_inside_95 = 0;
   const double inside_95 = camnet::ChiSquareQuantile(0.95, 6);
   for (const std::string& id : ekf.MappedCameraIds()) {
     const CameraSpec* spec = world_.FindCamera(id);
     if (spec == nullptr) continue;
-    const Pose3 p = ekf.camera_pose(id);
-    et.push_back((p.translation() - spec->pose_map_camera.translation()).norm());
-    er.push_back(RotationAngleBetween(p.linear(), spec->pose_map_camera.linear()));
+    estimated[id] = ekf.camera_pose(id);
     true_cameras[id] = spec->pose_map_camera;
     s->cameras_inside_95 += ekf.CameraNees(id, spec->pose_map_camera) < inside_95 ? 1 : 0;
   }
-  s->cameras_mapped = static_cast<int>(et.size());
-  s->camera_median_error_m = Median(et);
-  s->camera_median_error_rad = Median(er);
+  ScoreCameraPoses(estimated, s);
   if (!true_cameras.empty()) {
     int dof = 0;
     const double nees = ekf.CameraMapNees(true_cameras, &dof);

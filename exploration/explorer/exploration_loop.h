@@ -10,6 +10,7 @@
 
 #include <atomic>
 #include <functional>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -57,6 +58,10 @@ class TruthScorer {
   // The camera part of Score for any camera EKF (e.g. one run again by
   // ReplayCameraEkf): cameras mapped, median errors, NEES.
   void ScoreCameras(const camnet::CameraNetworkEkf& ekf, GroundTruthScore* s) const;
+  // The median errors for camera poses from elsewhere (e.g. the laser
+  // graph's own camera nodes), by id; ids the world lacks are skipped. Sets
+  // cameras_mapped and the medians.
+  void ScoreCameraPoses(const std::map<std::string, Pose3>& cameras, GroundTruthScore* s) const;
   double reachable_area_m2() const { return reachable_area_m2_; }
 
  private:

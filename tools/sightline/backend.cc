@@ -122,7 +122,7 @@ nlohmann::json RunBackEnd(const World& world, const exploration::ExplorerOptions
   const std::vector<camnet::NetworkCamera> network = NetworkCameras(world);
   // Stage 2 of the graph (laser_graph::CameraSource): the cameras as the EKF
   // run again on the stage-1 solution places them, and their frames.
-  std::vector<int> graph_camera;  // world camera index of each graph camera
+  std::vector<std::string> graph_camera;  // the id of each graph camera
   laser_graph::CameraSource source;
   if (cameras_in_graph) {
     source = [&](const std::vector<Pose2>& solution) {
@@ -133,7 +133,7 @@ nlohmann::json RunBackEnd(const World& world, const exploration::ExplorerOptions
       graph_camera.clear();
       for (size_t c = 0; c < world.cameras.size(); ++c) {
         if (!ekf.IsMapped(world.cameras[c].id)) continue;
-        graph_camera.push_back(static_cast<int>(c));
+        graph_camera.push_back(world.cameras[c].id);
         starts.push_back(
             {world.cameras[c].id, network[c].intrinsics, ekf.camera_pose(world.cameras[c].id)});
       }
@@ -199,21 +199,13 @@ nlohmann::json RunBackEnd(const World& world, const exploration::ExplorerOptions
        {"cameras", cameras_file}});
   block["cameras_used"] = g.cameras_used;
   if (g.cameras_used) {
-    std::vector<double> position, rotation;
-    for (size_t c = 0; c < graph_camera.size(); ++c) {
-      const Pose3& truth = world.cameras[static_cast<size_t>(graph_camera[c])].pose_map_camera;
-      const Pose3& est = g.camera_poses[c];
-      position.push_back((est.translation() - truth.translation()).norm());
-      rotation.push_back(
-          Eigen::AngleAxisd(Eigen::Matrix3d(truth.linear().transpose() * est.linear())).angle());
-    }
-    const auto median = [](std::vector<double> v) {
-      if (v.empty()) return 0.0;
-      std::sort(v.begin(), v.end());
-      return v.size() % 2 == 1 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
-    };
-    block.update({{"graph_camera_median_error_m", median(position)},
-                  {"graph_camera_median_error_deg", median(rotation) * 180.0 / M_PI}});
+    std::map<std::string, Pose3> graph_cameras;
+    for (size_t c = 0; c < graph_camera.size(); ++c)
+      graph_cameras[graph_camera[c]] = g.camera_poses[c];
+    exploration::GroundTruthScore gs;
+    scorer.ScoreCameraPoses(graph_cameras, &gs);
+    block.update({{"graph_camera_median_error_m", gs.camera_median_error_m},
+                  {"graph_camera_median_error_deg", gs.camera_median_error_rad * 180.0 / M_PI}});
   }
   return block;
 }

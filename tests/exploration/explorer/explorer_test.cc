@@ -336,5 +336,23 @@ TEST(PathWaypoints, FollowAnArcAndAStraightWithinTheTolerance) {
   }
 }
 
+TEST(TruthScorer, ScoresCameraPosesFromAnySourceByIdAgainstTheWorld) {
+  const World world = io::ReadWorldFile(testing::DataPath("worlds/corridor/world.yaml"));
+  ASSERT_GE(world.cameras.size(), 2u);
+  const TruthScorer scorer(world);
+  const CameraSpec& a = world.cameras[0];
+  const CameraSpec& b = world.cameras[1];
+  // a exact; b 0.1 m off and turned 0.02 rad about z; an id the world lacks.
+  Pose3 b_off = b.pose_map_camera;
+  b_off.translation() += Eigen::Vector3d(0.06, 0.08, 0.0);
+  b_off.linear() = b_off.linear() * Eigen::AngleAxisd(0.02, Eigen::Vector3d::UnitZ()).matrix();
+  GroundTruthScore s;
+  scorer.ScoreCameraPoses({{a.id, a.pose_map_camera}, {b.id, b_off}, {"no such camera", b_off}},
+                          &s);
+  EXPECT_EQ(s.cameras_mapped, 2);
+  EXPECT_NEAR(s.camera_median_error_m, 0.05, 1e-12);  // median of 0 and 0.1
+  EXPECT_NEAR(s.camera_median_error_rad, 0.01, 1e-9);
+}
+
 }  // namespace
 }  // namespace sightline::exploration
