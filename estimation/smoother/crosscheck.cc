@@ -4,9 +4,11 @@
 #include <algorithm>
 #include <limits>
 #include <numeric>
+#include <utility>
 
 #include "estimation/camnet/chi_square.h"
 #include "estimation/camnet/corner_model.h"
+#include "estimation/geometry/statistics.h"
 
 namespace sightline::smoother {
 
@@ -115,10 +117,9 @@ Spread SpreadOf(std::vector<double> values) {
   Spread s;
   s.count = static_cast<int>(values.size());
   if (values.empty()) return s;
-  std::sort(values.begin(), values.end());
   s.mean = std::accumulate(values.begin(), values.end(), 0.0) / static_cast<double>(values.size());
-  s.median = 0.5 * (values[(values.size() - 1) / 2] + values[values.size() / 2]);
-  s.max = values.back();
+  s.max = *std::max_element(values.begin(), values.end());
+  s.median = Median(std::move(values));
   return s;
 }
 

@@ -10,17 +10,11 @@
 #include "estimation/camnet/chi_square.h"
 #include "estimation/geometry/error.h"
 #include "estimation/geometry/pose3.h"
+#include "estimation/geometry/statistics.h"
 
 namespace sightline::exploration {
 
 namespace {
-
-double Median(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const size_t n = v.size();
-  return n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
 
 // Feeds the log messages from 'next' on to the explorer.
 void Feed(const RunLog& log, size_t* next, Explorer* explorer) {

@@ -39,6 +39,7 @@
 
 #include "estimation/geometry/error.h"
 #include "estimation/geometry/random.h"
+#include "estimation/geometry/statistics.h"
 #include "estimation/laser_graph/laser_graph.h"
 #include "estimation/rbpf/rbpf.h"
 #include "exploration/explorer/exploration_loop.h"
@@ -50,12 +51,6 @@
 namespace sl = sightline;
 
 namespace {
-
-double Median(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
 
 // RMS position error after the best rigid alignment (2D Kabsch).
 double AlignedRms(const std::vector<sl::Pose2>& a, const std::vector<sl::Pose2>& truth) {
@@ -294,8 +289,8 @@ int main(int argc, char** argv) {
           {"aligned_rms_after_m", AlignedRms(g.poses, true_poses)},
           {"visits_per_attempt", lg.max_visits_per_attempt},
           {"wrong_accepted", wrong},
-          {"median_accepted_error_m", Median(errs)},
-          {"median_accepted_error_rad", Median(yaws)},
+          {"median_accepted_error_m", sl::Median(errs)},
+          {"median_accepted_error_rad", sl::Median(yaws)},
           {"worst_accepted_error_m", worst},
           {"seconds", g.seconds},
           {"solve",

@@ -49,6 +49,7 @@
 #include "estimation/camnet/camera_network_ekf.h"
 #include "estimation/camnet/chi_square.h"
 #include "estimation/camnet/run_log_filter.h"
+#include "estimation/geometry/statistics.h"
 #include "frontends/calibration/intrinsics.h"
 #include "frontends/calibration/run_log_images.h"
 #include "frontends/io/cameras_yaml.h"
@@ -153,12 +154,6 @@ std::vector<calibration::PosedTargetView> PosedViews(const RunLog& log, const st
     views.back().tags.emplace_back(d.tag_id, d.corners_px);
   }
   return views;
-}
-
-double Median(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  return 0.5 * (v[(v.size() - 1) / 2] + v[v.size() / 2]);
 }
 
 }  // namespace

@@ -23,6 +23,7 @@
 #include <tuple>
 
 #include "estimation/geometry/parallel.h"
+#include "estimation/geometry/statistics.h"
 #include "exploration/explorer/exploration_loop.h"
 #include "exploration/explorer/strategies.h"
 #include "frontends/io/text_io.h"
@@ -1058,7 +1059,6 @@ int RunStachniss2005(const ExploreSuiteArgs& a) {
       if (r.truth.pose_error_m > info.records[worst].truth.pose_error_m) worst = i;
       if (r.pose_stddev_m > 0.0) ratios.push_back(r.truth.pose_error_m / r.pose_stddev_m);
     }
-    std::sort(ratios.begin(), ratios.end());
     // The largest fall of the trajectory entropy between two decisions: a
     // loop closed whatever the action was called (an exploration path can
     // come back onto mapped ground).
@@ -1090,7 +1090,7 @@ int RunStachniss2005(const ExploreSuiteArgs& a) {
        << " m (decision " << w.index << ") where the particles' own position spread was "
        << Fmt(w.pose_stddev_m, "%.2f") << " m";
     if (!ratios.empty())
-      md << "; over the run the error was a median " << Fmt(ratios[ratios.size() / 2], "%.1f")
+      md << "; over the run the error was a median " << Fmt(Median(ratios), "%.1f")
          << " times the spread";
     md << ".";
     if (h_max - h_min < 1.0) {

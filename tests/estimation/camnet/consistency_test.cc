@@ -16,6 +16,7 @@
 #include "estimation/camnet/camera_network_ekf.h"
 #include "estimation/camnet/chi_square.h"
 #include "estimation/camnet/run_log_filter.h"
+#include "estimation/geometry/statistics.h"
 #include "estimation/rbpf/motion_model.h"
 #include "frontends/io/path_file.h"
 #include "frontends/io/world_file.h"
@@ -274,15 +275,11 @@ TEST(CameraNetworkConsistencyTest, FullHospitalRunWithAnAccurateTrajectoryCalibr
       EXPECT_LT(std::abs(e[i]), 3.0 * std::sqrt(p(i, i))) << "axis " << i;
     }
   }
-  const auto median = [](std::vector<double> v) {
-    std::sort(v.begin(), v.end());
-    return 0.5 * (v[(v.size() - 1) / 2] + v[v.size() / 2]);
-  };
-  std::cout << "median position error " << 100 * median(position_errors)
-            << " cm, median rotation error " << median(rotation_errors) * 180 / M_PI
+  std::cout << "median position error " << 100 * Median(position_errors)
+            << " cm, median rotation error " << Median(rotation_errors) * 180 / M_PI
             << " deg, gated " << ekf.num_gated() << " of " << ekf.num_updates() << "\n";
-  EXPECT_LT(median(position_errors), 0.05);
-  EXPECT_LT(median(rotation_errors), 1.0 * M_PI / 180);
+  EXPECT_LT(Median(position_errors), 0.05);
+  EXPECT_LT(Median(rotation_errors), 1.0 * M_PI / 180);
 }
 
 }  // namespace

@@ -8,6 +8,7 @@
 #include "estimation/geometry/pose2.h"
 #include "estimation/geometry/pose3.h"
 #include "estimation/geometry/random.h"
+#include "estimation/geometry/statistics.h"
 #include "tests/support/test_support.h"
 
 namespace sightline {
@@ -22,6 +23,14 @@ TEST(NormalizeAngle, WrapsIntoHalfOpenInterval) {
   EXPECT_NEAR(NormalizeAngle(0.25), 0.25, 1e-15);
   EXPECT_NEAR(NormalizeAngle(2 * M_PI + 0.1), 0.1, 1e-12);
   EXPECT_TRUE(std::isnan(NormalizeAngle(NAN)));
+}
+
+TEST(Median, MiddleValueOrMeanOfTheTwoMiddleValues) {
+  EXPECT_EQ(Median({}), 0.0);
+  EXPECT_EQ(Median({4.0}), 4.0);
+  EXPECT_EQ(Median({3.0, 1.0, 2.0}), 2.0);
+  EXPECT_EQ(Median({10.0, 1.0, 4.0, 2.0}), 3.0);  // (2 + 4) / 2, whatever the order
+  EXPECT_EQ(Median({5.0, 5.0, -1.0, 7.0, 5.0, 0.0}), 5.0);
 }
 
 TEST(Pose2, ComposeInverseBetween) {
