@@ -29,7 +29,18 @@ double LargestStddev(const Eigen::Matrix3d& c) {
   return std::sqrt(std::max(0.0, eig.eigenvalues().maxCoeff()));
 }
 
-void Symmetrize(Eigen::MatrixXd* p) { *p = 0.5 * (*p + p->transpose()).eval(); }
+// In place: the predicted paths symmetrize a 60-dimensional covariance at
+// every step.
+void Symmetrize(Eigen::MatrixXd* p) {
+  Eigen::MatrixXd& m = *p;
+  for (Eigen::Index j = 0; j < m.cols(); ++j) {
+    for (Eigen::Index i = j + 1; i < m.rows(); ++i) {
+      const double v = 0.5 * (m(i, j) + m(j, i));
+      m(i, j) = v;
+      m(j, i) = v;
+    }
+  }
+}
 
 // Invariant errors (camera_network_ekf.h): conversions to the conventional
 // perturbations to first order, retractions and exact errors.
@@ -290,19 +301,31 @@ void CameraNetworkEkf::Recentre(const Eigen::Vector2d& centre) {
   const Eigen::Vector2d d = centre - centre_;
   centre_ = centre;
   if (d.squaredNorm() == 0.0) return;
-  const int n = state_dim();
-  Eigen::MatrixXd t = Eigen::MatrixXd::Identity(n, n);
-  const auto robot_block = [&](int o) {
-    t(o, o + 2) = -d.y();
-    t(o + 1, o + 2) = d.x();
+  // P <- T P T^T with T = I except, per robot pose (x, y, yaw),
+  // T(x, yaw) = -d.y and T(y, yaw) = d.x, and per camera (rho, theta) the
+  // block T(rho, theta) = -[d]x, d = (d.x, d.y, 0). T only adds multiples of
+  // the heading and rotation rows (which it leaves alone) to the position
+  // rows, so T P and then (T P) T^T are done in place, row by row and column
+  // by column: O(n^2) where the dense product was O(n^3), which counted
+  // because the predicted paths recentre at every step.
+  const auto transform = [&](auto line) {
+    const auto robot = [&](int o) {
+      line(o) += -d.y() * line(o + 2);
+      line(o + 1) += d.x() * line(o + 2);
+    };
+    robot(0);
+    for (const auto& views : pending_) {
+      for (const PendingView& v : views) robot(v.clone_offset);
+    }
+    for (const MappedCamera& c : mapped_) {
+      const int o = c.offset;
+      line(o) += -d.y() * line(o + 5);
+      line(o + 1) += d.x() * line(o + 5);
+      line(o + 2) += d.y() * line(o + 3) - d.x() * line(o + 4);
+    }
   };
-  robot_block(0);
-  for (const auto& views : pending_) {
-    for (const PendingView& v : views) robot_block(v.clone_offset);
-  }
-  const Eigen::Vector3d d3(d.x(), d.y(), 0.0);
-  for (const MappedCamera& c : mapped_) t.block<3, 3>(c.offset, c.offset + 3) = -Skew(d3);
-  covariance_ = t * covariance_ * t.transpose();
+  transform([&](int i) { return covariance_.row(i); });
+  transform([&](int j) { return covariance_.col(j); });
   Symmetrize(&covariance_);
 }
 

@@ -5,6 +5,7 @@
 // (down the west corridor past four cameras), as an exploring robot has it.
 #include <benchmark/benchmark.h>
 
+#include <limits>
 #include <map>
 #include <memory>
 
@@ -26,8 +27,9 @@ const World& Hospital() {
   return w;
 }
 
-// An explorer fed with the first 'waypoints' of the demo drive.
-std::unique_ptr<Explorer> Explored(int particles, int threads) {
+// An explorer fed with the first 'waypoints' of a path file's drive.
+std::unique_ptr<Explorer> Explored(int particles, int threads, const std::string& path_file,
+                                   size_t waypoints) {
   const World& world = Hospital();
   ExplorerOptions o;
   o.rbpf.num_particles = particles;
@@ -35,8 +37,8 @@ std::unique_ptr<Explorer> Explored(int particles, int threads) {
   ConfigureForWorld(world, &o);
   const std::vector<camnet::NetworkCamera> cameras = NetworkCamerasOf(world);
   auto e = std::make_unique<Explorer>(o, world.target, cameras, world.start_pose_map_robot, 1);
-  std::vector<Waypoint> path = io::ReadPathFile(kData + "/worlds/hospital/demo_path.txt");
-  path.resize(std::min<size_t>(path.size(), 6));
+  std::vector<Waypoint> path = io::ReadPathFile(kData + "/worlds/hospital/" + path_file);
+  path.resize(std::min(path.size(), waypoints));
   sim::Simulator sim(world, {}, 1);
   sim.DrivePath(path);
   const RunLog& log = sim.log();
@@ -51,7 +53,7 @@ std::unique_ptr<Explorer> Explored(int particles, int threads) {
 Explorer& Cached(int particles, int threads) {
   static std::map<std::pair<int, int>, std::unique_ptr<Explorer>> cache;
   auto& e = cache[{particles, threads}];
-  if (!e) e = Explored(particles, threads);
+  if (!e) e = Explored(particles, threads, "demo_path.txt", 6);
   return *e;
 }
 
@@ -77,6 +79,35 @@ BENCHMARK(BM_InfoGainDecision)
     ->Args({30, 1})
     ->Args({10, 2})
     ->Args({60, 2})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(5);
+
+// The same decision in the middle of an exploration run: after the first
+// 600 m of infogain seed 3's drive (bench_path_600m.txt: most of the floor
+// mapped, eight cameras, some 1200 filter updates of trajectory). Driven
+// along a fixed path, so the state does not change with the planner.
+void BM_InfoGainDecisionMidRun(benchmark::State& state) {
+  static std::map<int, std::unique_ptr<Explorer>> cache;
+  const int threads = static_cast<int>(state.range(0));
+  auto& e = cache[threads];
+  if (!e) e = Explored(30, threads, "bench_path_600m.txt", std::numeric_limits<size_t>::max());
+  size_t candidates = 0;
+  double path_m = 0.0;
+  for (auto _ : state) {
+    const Decision d = e->Decide();
+    candidates = d.candidates.size();
+    path_m = 0.0;
+    for (const CandidateAction& a : d.candidates) path_m += a.length_m;
+  }
+  state.counters["candidates"] = static_cast<double>(candidates);
+  state.counters["mean_path_m"] = candidates > 0 ? path_m / static_cast<double>(candidates) : 0.0;
+  state.counters["cameras_mapped"] = static_cast<double>(e->ekf().MappedCameraIds().size());
+  state.counters["filter_updates"] = static_cast<double>(e->rbpf().num_updates());
+}
+BENCHMARK(BM_InfoGainDecisionMidRun)
+    ->ArgNames({"threads"})
+    ->Arg(2)
+    ->Arg(1)
     ->Unit(benchmark::kMillisecond)
     ->Iterations(5);
 
