@@ -8,6 +8,7 @@
 #define SIGHTLINE_ESTIMATION_GEOMETRY_OCCUPANCY_MAP_H_
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <vector>
@@ -46,11 +47,14 @@ struct GridGeometry {
 
 // Visits, in order, every cell the segment from 'from' to 'to' passes through
 // (Amanatides & Woo 1987, "A fast voxel traversal algorithm"), including the
-// cells of both end points. 'visit(CellIndex)' returns false to stop early.
-// Cells outside the grid are visited too; callers decide what they mean.
+// cells of both end points, with the part of the segment inside it:
+// 'visit(CellIndex, t_in, t_out)', 0 <= t_in <= t_out <= 1 along from -> to
+// (the cell's share of the length is t_out - t_in). 'visit' returns false to
+// stop early. Cells outside the grid are visited too; callers decide what
+// they mean.
 template <typename Visitor>
-void TraverseSegment(const GridGeometry& g, const Eigen::Vector2d& from, const Eigen::Vector2d& to,
-                     Visitor&& visit) {
+void TraverseSegmentSpans(const GridGeometry& g, const Eigen::Vector2d& from,
+                          const Eigen::Vector2d& to, Visitor&& visit) {
   const Eigen::Vector2d a = (from - g.origin_m) / g.resolution_m;
   const Eigen::Vector2d b = (to - g.origin_m) / g.resolution_m;
   CellIndex c{static_cast<int>(std::floor(a.x())), static_cast<int>(std::floor(a.y()))};
@@ -68,8 +72,11 @@ void TraverseSegment(const GridGeometry& g, const Eigen::Vector2d& from, const E
                    : step_y < 0 ? (a.y() - std::floor(a.y())) * t_delta_y
                                 : kInf;
   const int max_steps = std::abs(end.x - c.x) + std::abs(end.y - c.y);
-  if (!visit(c)) return;
+  double t_in = 0.0;
   for (int i = 0; i < max_steps; ++i) {
+    const double t_out = std::min(1.0, std::min(t_max_x, t_max_y));
+    if (!visit(c, t_in, t_out)) return;
+    t_in = t_out;
     if (t_max_x < t_max_y) {
       c.x += step_x;
       t_max_x += t_delta_x;
@@ -77,8 +84,15 @@ void TraverseSegment(const GridGeometry& g, const Eigen::Vector2d& from, const E
       c.y += step_y;
       t_max_y += t_delta_y;
     }
-    if (!visit(c)) return;
   }
+  visit(c, t_in, 1.0);
+}
+
+// The same cells without the spans: 'visit(CellIndex)'.
+template <typename Visitor>
+void TraverseSegment(const GridGeometry& g, const Eigen::Vector2d& from, const Eigen::Vector2d& to,
+                     Visitor&& visit) {
+  TraverseSegmentSpans(g, from, to, [&](const CellIndex& c, double, double) { return visit(c); });
 }
 
 class OccupancyMap {

@@ -90,24 +90,6 @@ void SquareGapTransform(const float* f, int m, int k, SquaredDistance1D* dt, flo
   }
 }
 
-// Length of the part of segment [a, b] inside the axis-aligned box [lo, hi].
-double ClippedLength(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& lo,
-                     const Eigen::Vector2d& hi) {
-  const Eigen::Vector2d d = b - a;
-  double t0 = 0.0, t1 = 1.0;
-  for (int axis = 0; axis < 2; ++axis) {
-    if (d[axis] == 0.0) {
-      if (a[axis] < lo[axis] || a[axis] > hi[axis]) return 0.0;
-      continue;
-    }
-    double ta = (lo[axis] - a[axis]) / d[axis], tb = (hi[axis] - a[axis]) / d[axis];
-    if (ta > tb) std::swap(ta, tb);
-    t0 = std::max(t0, ta);
-    t1 = std::min(t1, tb);
-  }
-  return t1 > t0 ? (t1 - t0) * d.norm() : 0.0;
-}
-
 }  // namespace
 
 bool CostMapOptions::IsValid(std::string* why) const {
@@ -237,15 +219,14 @@ CostMap::CostMap(const grid::OccupancyGrid& grid, const CostMapOptions& options)
 double CostMap::SegmentCost(const Eigen::Vector2d& a, const Eigen::Vector2d& b) const {
   assert(a.allFinite() && b.allFinite());
   double cost = 0.0;
-  const double res = geometry_.resolution_m;
-  TraverseSegment(geometry_, a, b, [&](const CellIndex& c) {
+  const double length = (b - a).norm();
+  TraverseSegmentSpans(geometry_, a, b, [&](const CellIndex& c, double t_in, double t_out) {
     const double cell_cost = Cost(c);
     if (!(cell_cost < kInf)) {
       cost = kInf;
       return false;
     }
-    const Eigen::Vector2d lo = geometry_.origin_m + res * Eigen::Vector2d(c.x, c.y);
-    cost += cell_cost * ClippedLength(a, b, lo, lo + Eigen::Vector2d(res, res));
+    cost += cell_cost * (t_out - t_in) * length;
     return true;
   });
   return cost;

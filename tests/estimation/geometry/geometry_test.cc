@@ -98,6 +98,41 @@ TEST(TraverseSegment, VisitsFourConnectedCellsFromStartToEnd) {
   EXPECT_EQ(cells.size(), static_cast<size_t>(std::abs(b.x - a.x) + std::abs(b.y - a.y) + 1));
 }
 
+// Each cell's span is the part of the segment inside that cell's square
+// (computed here by clipping against the square), and the spans tile [0, 1].
+TEST(TraverseSegmentSpans, SpansAreThePartOfTheSegmentInEachCell) {
+  const GridGeometry g = TenByTen();
+  const Eigen::Vector2d from(-0.43, -0.41), to(0.37, 0.12);
+  const Eigen::Vector2d d = to - from;
+  double t_prev = 0.0;
+  int cells = 0;
+  TraverseSegmentSpans(g, from, to, [&](const CellIndex& c, double t_in, double t_out) {
+    ++cells;
+    EXPECT_DOUBLE_EQ(t_in, t_prev);
+    EXPECT_LE(t_in, t_out);
+    const Eigen::Vector2d lo = g.origin_m + g.resolution_m * Eigen::Vector2d(c.x, c.y);
+    const Eigen::Vector2d hi = lo + Eigen::Vector2d::Constant(g.resolution_m);
+    double t0 = 0.0, t1 = 1.0;
+    for (int axis = 0; axis < 2; ++axis) {
+      double ta = (lo[axis] - from[axis]) / d[axis], tb = (hi[axis] - from[axis]) / d[axis];
+      if (ta > tb) std::swap(ta, tb);
+      t0 = std::max(t0, ta);
+      t1 = std::min(t1, tb);
+    }
+    EXPECT_NEAR(t_in, t0, 1e-12) << c.x << " " << c.y;
+    EXPECT_NEAR(t_out, t1, 1e-12) << c.x << " " << c.y;
+    t_prev = t_out;
+    return true;
+  });
+  EXPECT_EQ(cells, 8 + 6 + 1);  // x from cell 0 to 8, y from 0 to 6
+  EXPECT_DOUBLE_EQ(t_prev, 1.0);
+  // Stopping early: only the cells up to the one that said stop.
+  int visited = 0;
+  TraverseSegmentSpans(g, from, to,
+                       [&](const CellIndex&, double, double) { return ++visited < 3; });
+  EXPECT_EQ(visited, 3);
+}
+
 TEST(OccupancyMap, CastRayHitsWallAtExactDistance) {
   OccupancyMap map(TenByTen(), 0);
   for (int y = 0; y < 10; ++y) map.set({8, y}, 100);  // wall at x in [0.3, 0.4)
