@@ -452,9 +452,25 @@ double RbpfMapper::TrajectoryEntropy() const {
   for (const TrajectoryNode* n = particles_[best].node.get(); n != nullptr; n = n->parent.get()) {
     ref[n->update] = n->pose;
   }
-  for (size_t i = 0; i < particles_.size(); ++i) {
-    for (const TrajectoryNode* n = particles_[i].node.get(); n != nullptr; n = n->parent.get()) {
-      moments[n->update].Add(n->pose, ref[n->update], w[i]);
+  // The lineages are walked back together, newest update first, until they
+  // meet: from their common ancestor back every particle has the best
+  // particle's node, whose offset from it is exactly zero, so those updates
+  // are left as they are (zero moments) at O(particles x depth of the
+  // disagreement) instead of O(particles x history), the same sums.
+  std::vector<const TrajectoryNode*> cur(particles_.size());
+  for (size_t i = 0; i < particles_.size(); ++i) cur[i] = particles_[i].node.get();
+  while (true) {
+    int newest = -1;
+    bool met = true;
+    for (const TrajectoryNode* n : cur) {
+      met = met && n == cur[0];
+      if (n != nullptr) newest = std::max(newest, n->update);
+    }
+    if (met || newest < 0) break;
+    for (size_t i = 0; i < cur.size(); ++i) {
+      if (cur[i] == nullptr || cur[i]->update != newest) continue;
+      moments[newest].Add(cur[i]->pose, ref[newest], w[i]);
+      cur[i] = cur[i]->parent.get();
     }
   }
   // Entropy of each update's Gaussian, Eq. 14: 0.5 log((2 pi e)^3 |Sigma|).
@@ -786,6 +802,13 @@ void RbpfMapper::PredictWithWeights(const PlannedPath& path, Rng& rng) {
   // observation gain of NormalizedWeights for this calibrated likelihood.
   const Eigen::Vector3d match_sigma(0.05, 0.05, 0.02);
   const double unscale = options_.observation_gain * static_cast<double>(n);
+  // One generator per particle for the whole path: forking one per particle
+  // and step (as the real updates do) cost a sixth of a decision in seeding.
+  std::vector<Rng> particle_rng;
+  particle_rng.reserve(n);
+  for (size_t i = 0; i < n; ++i) {
+    particle_rng.push_back(rng.Fork(Stream(num_updates_ + 1, static_cast<int>(i))));
+  }
   Pose2 previous;  // identity: the path's start
   double time_s = scan_geometry_.time_s;
   for (const Pose2& rel : steps) {
@@ -822,8 +845,7 @@ void RbpfMapper::PredictWithWeights(const PlannedPath& path, Rng& rng) {
     const Pose2 local = k >= 0 ? Between(nodes[lineage[v]][static_cast<size_t>(k)], x_v) : Pose2();
     for (size_t i = 0; i < n; ++i) {
       Particle& p = particles_[i];
-      Rng prng = rng.Fork(Stream(num_updates_, static_cast<int>(i)));
-      const Pose2 predicted = motion.Sample(p.pose, previous, rel, prng);
+      const Pose2 predicted = motion.Sample(p.pose, previous, rel, particle_rng[i]);
       const size_t row = lineage[i];
       if (k >= 0 && has[row][static_cast<size_t>(k)]) {
         const Pose2 match = nodes[row][static_cast<size_t>(k)] * local;
