@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <tuple>
 
 #include "estimation/geometry/error.h"
 #include "estimation/geometry/parallel.h"
@@ -361,12 +362,10 @@ int RbpfMapper::BestParticleIndex() const {
   return best;
 }
 
-std::vector<size_t> RbpfMapper::Resample(const std::vector<double>& w) {
+std::vector<size_t> RbpfMapper::ResampleIndices(const std::vector<double>& w) {
   // Low-variance (systematic) resampling, Thrun et al. 2005, Table 4.4.
   const size_t n = particles_.size();
-  std::vector<Particle> next;
   std::vector<size_t> chosen;
-  next.reserve(n);
   chosen.reserve(n);
   const double step = 1.0 / static_cast<double>(n);
   double r = rng_.Uniform() * step;
@@ -375,12 +374,21 @@ std::vector<size_t> RbpfMapper::Resample(const std::vector<double>& w) {
   for (size_t m = 0; m < n; ++m) {
     const double u = r + static_cast<double>(m) * step;
     while (u > c && i + 1 < n) c += w[++i];
-    next.push_back(particles_[i]);
-    next.back().log_weight = 0.0;
     chosen.push_back(i);
   }
-  particles_ = std::move(next);
   ++num_resamplings_;
+  return chosen;
+}
+
+std::vector<size_t> RbpfMapper::Resample(const std::vector<double>& w) {
+  const std::vector<size_t> chosen = ResampleIndices(w);
+  std::vector<Particle> next;
+  next.reserve(chosen.size());
+  for (const size_t i : chosen) {
+    next.push_back(particles_[i]);
+    next.back().log_weight = 0.0;
+  }
+  particles_ = std::move(next);
   return chosen;
 }
 
@@ -783,8 +791,8 @@ void RbpfMapper::PredictWithWeights(const PlannedPath& path, Rng& rng) {
       has[i][static_cast<size_t>(t->update)] = 1;
     }
   }
-  std::vector<size_t> lineage(n);  // particle -> its history row
-  for (size_t i = 0; i < n; ++i) lineage[i] = i;
+  std::vector<size_t> lineage(n);                 // particle -> its history row
+  for (size_t i = 0; i < n; ++i) lineage[i] = i;  // and whose map it has
 
   const Pose2 robot_laser = scan_geometry_.pose_robot_laser();
   const double range = std::min(scan_geometry_.max_range_m, options_.grid.max_integration_range_m);
@@ -868,14 +876,32 @@ void RbpfMapper::PredictWithWeights(const PlannedPath& path, Rng& rng) {
     }
     const std::vector<double> w = NormalizedWeights();
     if (NeffOf(w) < options_.resample_threshold * static_cast<double>(n)) {
-      const std::vector<size_t> chosen = Resample(w);
+      // As Resample, but the maps (which a prediction leaves alone) follow
+      // once after the path: copying them at every resampling was a tenth
+      // of a decision.
+      const std::vector<size_t> chosen = ResampleIndices(w);
       std::vector<size_t> next(n);
-      for (size_t i = 0; i < n; ++i) next[i] = lineage[chosen[i]];
+      std::vector<std::tuple<Pose2, double, std::shared_ptr<const TrajectoryNode>>> moved;
+      moved.reserve(n);
+      for (size_t i = 0; i < n; ++i) {
+        const Particle& from = particles_[chosen[i]];
+        moved.emplace_back(from.pose, from.total_log_weight, from.node);
+        next[i] = lineage[chosen[i]];
+      }
+      for (size_t i = 0; i < n; ++i) {
+        Particle& p = particles_[i];
+        std::tie(p.pose, p.total_log_weight, p.node) = std::move(moved[i]);
+        p.log_weight = 0.0;
+      }
       lineage = std::move(next);
     }
     last_odometry_ = last_odometry_ * Between(previous, rel);
     previous = rel;
   }
+  std::vector<grid::OccupancyGrid> maps;
+  maps.reserve(n);
+  for (size_t i = 0; i < n; ++i) maps.push_back(particles_[lineage[i]].map);  // shares tiles
+  for (size_t i = 0; i < n; ++i) particles_[i].map = std::move(maps[i]);
   predicted_unknown_information_ +=
       counter.AreaM2(UnknownFreePathM()) * LearnedInformationPerArea();
 }

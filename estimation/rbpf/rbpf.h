@@ -266,6 +266,8 @@ class RbpfMapper : public Belief {
   // 'w' are the normalized weights (NormalizedWeights()); returns the index
   // of the parent of each new particle.
   std::vector<size_t> Resample(const std::vector<double>& w);
+  // The particles Resample would keep (its draw), without copying any.
+  std::vector<size_t> ResampleIndices(const std::vector<double>& w);
   static double NeffOf(const std::vector<double>& w);
   void IntegrateScanIntoMaps(const LaserScan& scan, double time_s);
   // 'entered_m': PredictedUnknownArea's, for this scan before its update.
