@@ -629,12 +629,14 @@ double CastPredictedBeam(const grid::OccupancyGrid& map, const Eigen::Vector2d& 
   g.resolution_m = map.resolution_m();
   double range = std::numeric_limits<double>::quiet_NaN();
   double entered = std::numeric_limits<double>::quiet_NaN();
+  const float occupied = map.occupied_log_odds();
   TraverseSegment(g, origin, origin + max_range_m * dir, [&](const CellIndex& c) {
-    if (map.IsOccupied(c)) {
+    const grid::Cell& cell = map.At(c);  // IsOccupied and IsKnown with one tile lookup
+    if (cell.log_odds > occupied) {
       if (std::isnan(entered)) range = std::max(0.0, (map.CellCenter(c) - origin).dot(dir));
       return false;
     }
-    if (map.IsKnown(c)) return true;
+    if (cell.observations > 0) return true;
     const double along = (map.CellCenter(c) - origin).dot(dir);
     if (std::isnan(entered)) entered = std::max(0.0, along);
     if (counter == nullptr) return false;
