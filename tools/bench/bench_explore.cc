@@ -57,10 +57,8 @@ Explorer& Cached(int particles, int threads) {
   return *e;
 }
 
-// One whole infogain decision: costmap, cost field, frontiers, every
-// candidate action with its E[I] over both filters.
-void BM_InfoGainDecision(benchmark::State& state) {
-  Explorer& e = Cached(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
+// Times explorer.Decide() and reports what the decision had before it.
+void TimeDecisions(benchmark::State& state, Explorer& e) {
   size_t candidates = 0;
   double path_m = 0.0;
   for (auto _ : state) {
@@ -72,6 +70,13 @@ void BM_InfoGainDecision(benchmark::State& state) {
   state.counters["candidates"] = static_cast<double>(candidates);
   state.counters["mean_path_m"] = candidates > 0 ? path_m / static_cast<double>(candidates) : 0.0;
   state.counters["cameras_mapped"] = static_cast<double>(e.ekf().MappedCameraIds().size());
+  state.counters["filter_updates"] = static_cast<double>(e.rbpf().num_updates());
+}
+
+// One whole infogain decision: costmap, cost field, frontiers, every
+// candidate action with its E[I] over both filters.
+void BM_InfoGainDecision(benchmark::State& state) {
+  TimeDecisions(state, Cached(static_cast<int>(state.range(0)), static_cast<int>(state.range(1))));
 }
 BENCHMARK(BM_InfoGainDecision)
     ->ArgNames({"particles", "threads"})
@@ -84,25 +89,14 @@ BENCHMARK(BM_InfoGainDecision)
 
 // The same decision in the middle of an exploration run: after the first
 // 600 m of infogain seed 3's drive (bench_path_600m.txt: most of the floor
-// mapped, eight cameras, some 1200 filter updates of trajectory). Driven
+// mapped, seven cameras, some 1650 filter updates of trajectory). Driven
 // along a fixed path, so the state does not change with the planner.
 void BM_InfoGainDecisionMidRun(benchmark::State& state) {
   static std::map<int, std::unique_ptr<Explorer>> cache;
   const int threads = static_cast<int>(state.range(0));
   auto& e = cache[threads];
   if (!e) e = Explored(30, threads, "bench_path_600m.txt", std::numeric_limits<size_t>::max());
-  size_t candidates = 0;
-  double path_m = 0.0;
-  for (auto _ : state) {
-    const Decision d = e->Decide();
-    candidates = d.candidates.size();
-    path_m = 0.0;
-    for (const CandidateAction& a : d.candidates) path_m += a.length_m;
-  }
-  state.counters["candidates"] = static_cast<double>(candidates);
-  state.counters["mean_path_m"] = candidates > 0 ? path_m / static_cast<double>(candidates) : 0.0;
-  state.counters["cameras_mapped"] = static_cast<double>(e->ekf().MappedCameraIds().size());
-  state.counters["filter_updates"] = static_cast<double>(e->rbpf().num_updates());
+  TimeDecisions(state, *e);
 }
 BENCHMARK(BM_InfoGainDecisionMidRun)
     ->ArgNames({"threads"})
