@@ -10,6 +10,7 @@
 
 #include "estimation/geometry/error.h"
 #include "estimation/geometry/parallel.h"
+#include "estimation/rbpf/motion_model.h"
 #include "estimation/smoother/run_log_smoother.h"
 
 namespace sightline::laser_graph {
@@ -333,6 +334,12 @@ bool LaserGraphOptions::IsValid(std::string* why) const {
                    field_sigma_m, search_step_rad, attempt_spacing_m, max_sigma_m}) {
     if (!Finite(v) || v <= 0.0) return fail("noise, step and spacing options must be > 0");
   }
+  if (!Finite(slip_gate_chi2)) return fail("slip_gate_chi2 must be finite (<= 0: off)");
+  if (!Finite(slip_min_step_m) || slip_min_step_m < 0.0)
+    return fail("slip_min_step_m must be >= 0");
+  for (double a : slip_motion_alphas) {
+    if (!Finite(a) || a < 0.0) return fail("slip_motion_alphas must be >= 0");
+  }
   for (double v : {sequential_sigma_per_m, sequential_sigma_rad_per_m, sequential_sigma_rad_per_rad,
                    min_loop_separation_m, max_loop_distance_m, search_m, search_rad, min_score,
                    min_matched_fraction, max_loop_chi2, min_novel_chi2, support_radius_m,
@@ -357,27 +364,66 @@ bool LaserGraphOptions::IsValid(std::string* why) const {
   return true;
 }
 
-LaserGraphResult SmoothLaserGraph(const std::vector<Keyframe>& kf, const grid::GridOptions& grid,
+LaserGraphResult SmoothLaserGraph(const std::vector<Keyframe>& input, const grid::GridOptions& grid,
                                   const LaserGraphOptions& o, const CameraSource& camera_source) {
   const auto start = std::chrono::steady_clock::now();
   std::string why;
   if (!o.IsValid(&why)) throw InputError("laser graph options: " + why);
   if (!grid.IsValid(&why)) throw InputError("laser graph grid options: " + why);
   LaserGraphResult r;
-  const int n = static_cast<int>(kf.size());
-  std::vector<double> along(kf.size(), 0.0);
+  const int n = static_cast<int>(input.size());
   for (int k = 0; k < n; ++k) {
-    if (kf[k].scan == nullptr)
+    if (input[k].scan == nullptr)
       throw InputError("laser graph: keyframe " + std::to_string(k) + " has no scan");
-    const Pose2& p = kf[k].pose_map_robot;
-    if (!p.IsFinite() || !Finite(kf[k].time_s))
+    if (!input[k].pose_map_robot.IsFinite() || !Finite(input[k].time_s) ||
+        !input[k].scan->pose_odom_robot.IsFinite())
       throw InputError("laser graph: keyframe " + std::to_string(k) + " is not finite");
-    if (k > 0) {
-      if (kf[k].time_s < kf[k - 1].time_s)
-        throw InputError("laser graph: keyframe " + std::to_string(k) + " is earlier than " +
-                         std::to_string(k - 1));
-      along[k] = along[k - 1] + (p.translation() - kf[k - 1].pose_map_robot.translation()).norm();
+    if (k > 0 && input[k].time_s < input[k - 1].time_s)
+      throw InputError("laser graph: keyframe " + std::to_string(k) + " is earlier than " +
+                       std::to_string(k - 1));
+  }
+  // Slips (see the header): from here on, 'kf' is the filter's trajectory
+  // with each slipped step replaced by the odometry's.
+  std::vector<Keyframe> corrected;
+  if (o.slip_gate_chi2 > 0.0) {
+    const rbpf::OdometryMotionModel motion(o.slip_motion_alphas);
+    for (int k = 1; k < n; ++k) {
+      const Pose2& from = input[k - 1].pose_map_robot;
+      const Pose2& odom_from = input[k - 1].scan->pose_odom_robot;
+      const Pose2& odom_to = input[k].scan->pose_odom_robot;
+      const rbpf::OdometryIncrement u = rbpf::Decompose(odom_from, odom_to);
+      if (u.trans < o.slip_min_step_m) continue;
+      // The filter's step against the odometry's, along the direction of
+      // travel, in standard deviations of the model's translation noise.
+      const Pose2 predicted = rbpf::OdometryMotionModel::Predict(from, odom_from, odom_to);
+      const Pose2& x = input[k].pose_map_robot;
+      const double heading = from.yaw + u.rot1;
+      const double along_error =
+          (x.x - predicted.x) * std::cos(heading) + (x.y - predicted.y) * std::sin(heading);
+      const double variance = motion.Variances(u)[1];
+      if (along_error * along_error > o.slip_gate_chi2 * variance) r.slips.push_back(k);
     }
+    if (!r.slips.empty()) {
+      corrected = input;
+      size_t next = 0;
+      for (int k = 1; k < n; ++k) {
+        const bool slip = next < r.slips.size() && r.slips[next] == k;
+        if (slip) ++next;
+        Pose2 step = Between(input[k - 1].pose_map_robot, input[k].pose_map_robot);
+        if (slip) {
+          const Pose2 odometry =
+              Between(input[k - 1].scan->pose_odom_robot, input[k].scan->pose_odom_robot);
+          step = Pose2(odometry.x, odometry.y, step.yaw);
+        }
+        corrected[k].pose_map_robot = corrected[k - 1].pose_map_robot * step;
+      }
+    }
+  }
+  const std::vector<Keyframe>& kf = r.slips.empty() ? input : corrected;
+  std::vector<double> along(kf.size(), 0.0);
+  for (int k = 1; k < n; ++k) {
+    along[k] = along[k - 1] +
+               (kf[k].pose_map_robot.translation() - kf[k - 1].pose_map_robot.translation()).norm();
   }
   r.poses.reserve(kf.size());
   for (const Keyframe& k : kf) r.poses.push_back(k.pose_map_robot);

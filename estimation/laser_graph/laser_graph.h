@@ -13,6 +13,22 @@
 // (Olson 2009, "Real-time correlative scan matching"; Hess et al. 2016,
 // Cartographer's constraint builder).
 //
+// Slips first. The filter can also slip without a loop: on the hospital
+// runs of issue 6 (infogain seed 28) the scan matches of six updates along
+// a corridor pulled every particle back against the odometry (steps of
+// 0.1-0.4 m where the wheels said 0.5-0.6 m; 1.9 m in all), and the rest of
+// the run was mapped 2 m off, consistently, so no closure within the
+// search could bridge it and the graph spread the error over the whole
+// loop instead. Along the direction of travel such a step is 4-8 standard
+// deviations of the odometry motion model's translation noise, where the
+// 3632 updates of the same seed's nearest-frontier run stay within 3, so
+// the step's translation is replaced by the odometry's (options slip_*):
+// the choice a graph with odometry edges and a robust kernel on the
+// filter's would make (Sunderhauf & Protzel 2012, switchable constraints;
+// Agarwal et al. 2013, dynamic covariance scaling), without their cost.
+// The filter's own loop closures do not look like this: its surviving
+// lineage is the one whose past was already right when the loop closed.
+//
 // The graph:
 //   * nodes: the keyframes, the best particle's trajectory at its filter
 //     updates (each with the scan the filter integrated there);
@@ -69,6 +85,7 @@
 #ifndef SIGHTLINE_ESTIMATION_LASER_GRAPH_LASER_GRAPH_H_
 #define SIGHTLINE_ESTIMATION_LASER_GRAPH_LASER_GRAPH_H_
 
+#include <array>
 #include <functional>
 #include <string>
 #include <vector>
@@ -120,6 +137,21 @@ struct LaserGraphOptions {
   double sequential_sigma_rad = 0.002;
   double sequential_sigma_rad_per_m = 0.004;
   double sequential_sigma_rad_per_rad = 0.03;
+
+  // Slips: a filter update whose step from the previous keyframe differs
+  // from the wheel odometry's between their scans along the direction of
+  // travel by more than sqrt(slip_gate_chi2) standard deviations of the
+  // odometry motion model's translation noise (rbpf::OdometryMotionModel
+  // with slip_motion_alphas; give the RBPF's), on steps of at least
+  // slip_min_step_m, is taken for a slip of the filter: that step's
+  // translation is replaced by the odometry's, its turn stays the filter's
+  // (the scans fix the heading better than the wheels: one step's odometry
+  // heading error, ~0.01-0.03 rad, would bend the rest of the trajectory
+  // more than the slip), and everything after it moves with it, before the
+  // loop-closure search (see SmoothLaserGraph). <= 0: off.
+  double slip_gate_chi2 = 15.14;  // chi^2(1) at 1 - 1e-4
+  double slip_min_step_m = 0.2;
+  std::array<double, 4> slip_motion_alphas{0.01, 0.0025, 0.01, 0.0025};
 
   // Loop-closure candidates.
   double min_loop_separation_m = 10.0;  // along the trajectory
@@ -261,6 +293,7 @@ struct LoopClosure {
 
 struct LaserGraphResult {
   std::vector<Pose2> poses;           // per keyframe, the solution
+  std::vector<int> slips;             // keyframes k whose step from k-1 was the odometry's
   std::vector<LoopClosure> closures;  // found closures (accepted or rejected by the test)
   int attempts = 0;                   // loop-closure candidates searched
   int refused_score = 0;              // refused by the matcher: score or matched fraction

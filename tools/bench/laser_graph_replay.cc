@@ -212,6 +212,9 @@ int main(int argc, char** argv) {
       std::vector<sl::laser_graph::Keyframe> kf;
       for (size_t k = 0; k < scans.size(); ++k) kf.push_back({times[k], poses[k], &scans[k]});
       sl::laser_graph::LaserGraphOptions lg;
+      // The scans simulated here carry the true pose as their odometry: the
+      // slip test would compare the filter with the truth, so it is off.
+      lg.slip_gate_chi2 = 0.0;
       lg.matcher = rbpf.matcher;
       lg.threads = 1;
       if (info_scale > 0) lg.sequential_information_scale = info_scale;

@@ -101,6 +101,7 @@ nlohmann::json RunBackEnd(const World& world, const exploration::ExplorerOptions
   laser_graph::LaserGraphOptions lg;
   lg.matcher = o.rbpf.matcher;
   lg.max_visits_per_attempt = visits_per_attempt;
+  lg.slip_motion_alphas = o.rbpf.motion_alphas;
   lg.threads =
       threads > 0 ? threads : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
   // The EKF's robot-pose fixes moved by the correction of the keyframe at

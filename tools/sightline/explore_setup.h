@@ -40,7 +40,8 @@ inline std::vector<camnet::NetworkCamera> NetworkCameras(const World& world) {
 // but 'agreed', which counts the accepted closures the filter had already
 // made).
 inline nlohmann::json LaserGraphCounts(const laser_graph::LaserGraphResult& g) {
-  return {{"attempts", g.attempts},
+  return {{"slips", g.slips.size()},
+          {"attempts", g.attempts},
           {"accepted", g.accepted},
           {"agreed", g.agreed},
           {"refused_score", g.refused_score},

@@ -104,6 +104,9 @@ TEST(LaserGraph, TheTrueTrajectoryClosesItsLoopAndStaysPut) {
   // consistent with the truth.
   EXPECT_GE(r.accepted, 2);
   EXPECT_EQ(r.rejected_inconsistent, 0);
+  // Its steps agree with the simulated odometry within the motion model:
+  // no slip.
+  EXPECT_TRUE(r.slips.empty());
   for (const LoopClosure& c : r.closures) {
     EXPECT_LT(c.correction_m, 0.05) << c.from << " -> " << c.to;
   }
@@ -136,7 +139,13 @@ TEST(LaserGraph, PullsASlippedTrajectoryBackWhenTheLoopCloses) {
   const std::vector<Keyframe> slipped = Slipped(truth, from, Pose2(0.0, -0.3, 0.012));
   const Errors before = ErrorsAgainst(truth, PosesOf(slipped));
   ASSERT_GT(before.max_m, 0.5);
-  const LaserGraphResult r = SmoothLaserGraph(slipped, grid::GridOptions(), LaserGraphOptions());
+  // The slip is one 0.3 m step against the odometry's, which the slip test
+  // undoes by itself (UndoesASlipAlongTheCorridorByTheOdometry below); it is
+  // off here, so that the loop closures are what pulls the trajectory back.
+  LaserGraphOptions closures;
+  closures.slip_gate_chi2 = 0.0;
+  const LaserGraphResult r = SmoothLaserGraph(slipped, grid::GridOptions(), closures);
+  EXPECT_TRUE(r.slips.empty());
   // Closures between the lobby seen before the slip and after it are novel
   // (the slipped trajectory violates them); those among keyframes after the
   // slip agree with it.
@@ -152,7 +161,7 @@ TEST(LaserGraph, PullsASlippedTrajectoryBackWhenTheLoopCloses) {
   // The agreed closures here (among keyframes after the slip) hold right
   // relative poses, so reconsidering them changes nothing (measured: the
   // same 4 of 6 agreed either way).
-  LaserGraphOptions keep;
+  LaserGraphOptions keep = closures;
   keep.reconsider_agreed = false;
   const LaserGraphResult kept = SmoothLaserGraph(slipped, grid::GridOptions(), keep);
   EXPECT_EQ(kept.agreed, r.agreed);
@@ -161,7 +170,7 @@ TEST(LaserGraph, PullsASlippedTrajectoryBackWhenTheLoopCloses) {
   // none is refused as lone; demanding more support than there are novel
   // closures refuses them all, and the slipped input comes back unchanged.
   EXPECT_EQ(r.refused_unsupported, 0);
-  LaserGraphOptions lone;
+  LaserGraphOptions lone = closures;
   lone.min_novel_support = r.accepted - r.agreed;
   const LaserGraphResult refused = SmoothLaserGraph(slipped, grid::GridOptions(), lone);
   EXPECT_EQ(refused.refused_unsupported, r.accepted - r.agreed);
@@ -193,6 +202,44 @@ TEST(LaserGraph, PullsASlippedTrajectoryBackWhenTheLoopCloses) {
     return bad;
   };
   EXPECT_LT(disagreements(fixed), disagreements(broken));
+}
+
+TEST(LaserGraph, UndoesASlipAlongTheCorridorByTheOdometry) {
+  // Halfway down the west corridor the filter's steps fall short of the
+  // odometry's, as infogain seed 28's did (0.1-0.4 m where the wheels said
+  // 0.5-0.6 m, six updates in a row, 1.9 m in all): here three steps each
+  // 0.25 m short, back along the corridor, and everything after them
+  // follows, 0.75 m off, a loop no closure within the search can bridge.
+  const RunLog log = HospitalDrive();
+  const std::vector<Keyframe> truth = TrueKeyframes(log);
+  const size_t from = WestCorridorKeyframe(truth);
+  ASSERT_GT(from, 0u);
+  std::vector<Keyframe> slipped = truth;
+  for (size_t k = from; k < from + 3; ++k) slipped = Slipped(slipped, k, Pose2(0.0, 0.25, 0.0));
+  const Errors before = ErrorsAgainst(truth, PosesOf(slipped));
+  ASSERT_GT(before.max_m, 0.7);
+  const LaserGraphResult r = SmoothLaserGraph(slipped, grid::GridOptions(), LaserGraphOptions());
+  // Exactly those three steps are slips (each is 5 standard deviations of
+  // the model's translation noise), and with them replaced by the
+  // odometry's the trajectory is the truth up to three odometry steps'
+  // error. Measured: largest error 0.75 -> 0.03 m (RMS 0.02 m).
+  EXPECT_EQ(r.slips, (std::vector<int>{static_cast<int>(from), static_cast<int>(from + 1),
+                                       static_cast<int>(from + 2)}));
+  const Errors after = ErrorsAgainst(truth, r.poses);
+  EXPECT_LT(after.max_m, 0.1) << "before " << before.max_m;
+  // Without the slip test nothing bridges it: measured, 0.75 m off still
+  // (RMS 0.68 m).
+  LaserGraphOptions closures;
+  closures.slip_gate_chi2 = 0.0;
+  const LaserGraphResult c = SmoothLaserGraph(slipped, grid::GridOptions(), closures);
+  EXPECT_TRUE(c.slips.empty());
+  EXPECT_GT(ErrorsAgainst(truth, c.poses).max_m, 3.0 * after.max_m);
+  // A step 0.1 m short (2 standard deviations) is left alone: the filter's
+  // steps hold.
+  std::vector<Keyframe> small = truth;
+  small = Slipped(small, from, Pose2(0.0, 0.1, 0.0));
+  const LaserGraphResult s = SmoothLaserGraph(small, grid::GridOptions(), LaserGraphOptions());
+  EXPECT_TRUE(s.slips.empty());
 }
 
 // The hospital demo drive with the world's camera network: a camera seen
@@ -245,10 +292,12 @@ TEST(LaserGraph, CamerasTellTheDriftedSideOfAMissedLoop) {
     ASSERT_EQ(f.corners.size() % 4, 0u);
   }
 
-  const LaserGraphResult alone =
-      SmoothLaserGraph(slipped, grid::GridOptions(), LaserGraphOptions());
-  const LaserGraphResult with =
-      SmoothLaserGraph(slipped, grid::GridOptions(), LaserGraphOptions(), source);
+  // As above, the slip test is off: the closures and the cameras are what
+  // is tested here.
+  LaserGraphOptions closures;
+  closures.slip_gate_chi2 = 0.0;
+  const LaserGraphResult alone = SmoothLaserGraph(slipped, grid::GridOptions(), closures);
+  const LaserGraphResult with = SmoothLaserGraph(slipped, grid::GridOptions(), closures, source);
   EXPECT_EQ(calls, 1);
   ASSERT_GE(alone.accepted - alone.agreed, 2);  // the missed loop is found either way
   EXPECT_FALSE(alone.cameras_used);
