@@ -84,6 +84,58 @@ struct Attempt {
   int j = 0, i = 0;
 };
 
+// How many beams of the keyframes' scans (every beam_step-th) pass through
+// a wall of the map rendered from them all at 'poses', short of their own
+// end: the double walls a wrongly placed stretch of trajectory leaves where
+// it revisits mapped ground (a map consistency measure as in the
+// "through-wall" test of GMapping's likelihood, here over the whole map).
+int64_t ThroughWallBeams(const std::vector<Keyframe>& kf, const std::vector<Pose2>& poses,
+                         const grid::GridOptions& grid, int beam_step) {
+  const grid::OccupancyGrid map = RenderMap(kf, poses, grid);
+  GridGeometry g;
+  g.resolution_m = grid.resolution_m;
+  const double short_of_end = 2.0 * grid.resolution_m;
+  int64_t through = 0;
+  for (size_t k = 0; k < kf.size(); ++k) {
+    const LaserScan& s = *kf[k].scan;
+    const Pose2 laser = poses[k] * s.pose_robot_laser();
+    const Eigen::Vector2d origin = laser.translation();
+    for (size_t b = 0; b < s.ranges_m.size(); b += static_cast<size_t>(beam_step)) {
+      const double r = s.ranges_m[b];
+      if (!(r > short_of_end) || !(r < s.max_range_m)) continue;
+      const double a = laser.yaw + s.BeamAngle(b);
+      const Eigen::Vector2d to =
+          origin + (r - short_of_end) * Eigen::Vector2d(std::cos(a), std::sin(a));
+      bool hit = false;
+      TraverseSegment(g, origin, to, [&](const CellIndex& c) {
+        hit = map.IsOccupied(c);
+        return !hit;
+      });
+      through += hit ? 1 : 0;
+    }
+  }
+  return through;
+}
+
+// The keyframes with the steps in 'slips' taking the odometry's translation
+// (their turn stays the filter's) and everything after each moving with it.
+std::vector<Keyframe> UndoSlips(const std::vector<Keyframe>& input, const std::vector<int>& slips) {
+  std::vector<Keyframe> out = input;
+  size_t next = 0;
+  for (size_t k = 1; k < input.size(); ++k) {
+    const bool slip = next < slips.size() && slips[next] == static_cast<int>(k);
+    if (slip) ++next;
+    Pose2 step = Between(input[k - 1].pose_map_robot, input[k].pose_map_robot);
+    if (slip) {
+      const Pose2 odometry =
+          Between(input[k - 1].scan->pose_odom_robot, input[k].scan->pose_odom_robot);
+      step = Pose2(odometry.x, odometry.y, step.yaw);
+    }
+    out[k].pose_map_robot = out[k - 1].pose_map_robot * step;
+  }
+  return out;
+}
+
 struct SearchOutcome {
   bool matched = false;
   bool ambiguous = false;
@@ -337,6 +389,8 @@ bool LaserGraphOptions::IsValid(std::string* why) const {
   if (!Finite(slip_gate_chi2)) return fail("slip_gate_chi2 must be finite (<= 0: off)");
   if (!Finite(slip_min_step_m) || slip_min_step_m < 0.0)
     return fail("slip_min_step_m must be >= 0");
+  if (slip_merge_keyframes < 0 || slip_beam_step < 1)
+    return fail("slip_merge_keyframes must be >= 0 and slip_beam_step >= 1");
   for (double a : slip_motion_alphas) {
     if (!Finite(a) || a < 0.0) return fail("slip_motion_alphas must be >= 0");
   }
@@ -386,6 +440,7 @@ LaserGraphResult SmoothLaserGraph(const std::vector<Keyframe>& input, const grid
   // with each slipped step replaced by the odometry's.
   std::vector<Keyframe> corrected;
   if (o.slip_gate_chi2 > 0.0) {
+    std::vector<int> candidates;
     const rbpf::OdometryMotionModel motion(o.slip_motion_alphas);
     for (int k = 1; k < n; ++k) {
       const Pose2& from = input[k - 1].pose_map_robot;
@@ -401,22 +456,44 @@ LaserGraphResult SmoothLaserGraph(const std::vector<Keyframe>& input, const grid
       const double along_error =
           (x.x - predicted.x) * std::cos(heading) + (x.y - predicted.y) * std::sin(heading);
       const double variance = motion.Variances(u)[1];
-      if (along_error * along_error > o.slip_gate_chi2 * variance) r.slips.push_back(k);
+      if (along_error * along_error > o.slip_gate_chi2 * variance) candidates.push_back(k);
     }
-    if (!r.slips.empty()) {
-      corrected = input;
-      size_t next = 0;
-      for (int k = 1; k < n; ++k) {
-        const bool slip = next < r.slips.size() && r.slips[next] == k;
-        if (slip) ++next;
-        Pose2 step = Between(input[k - 1].pose_map_robot, input[k].pose_map_robot);
-        if (slip) {
-          const Pose2 odometry =
-              Between(input[k - 1].scan->pose_odom_robot, input[k].scan->pose_odom_robot);
-          step = Pose2(odometry.x, odometry.y, step.yaw);
+    // Each run of slipped steps (a gap of at most slip_merge_keyframes
+    // between two) is one hypothesis, tested in time order: it is undone
+    // only if the map rendered with it undone has fewer beams through its
+    // walls than without. A filter that closed a loop itself by pulling
+    // its particles onto the old map in one or two updates leaves a step
+    // like a slip's (hospital, nearest-frontier seed 4: 0.25 m short of
+    // the odometry, and right); undoing it would shift everything after it
+    // off the old map, which its revisits then see through.
+    std::vector<std::vector<int>> runs;
+    for (int k : candidates) {
+      if (runs.empty() || k - runs.back().back() > o.slip_merge_keyframes + 1) runs.emplace_back();
+      runs.back().push_back(k);
+    }
+    if (!runs.empty()) {
+      std::vector<Pose2> poses;
+      const auto poses_of = [&](const std::vector<Keyframe>& v) {
+        poses.clear();
+        for (const Keyframe& f : v) poses.push_back(f.pose_map_robot);
+        return poses;
+      };
+      int64_t best = ThroughWallBeams(input, poses_of(input), grid, o.slip_beam_step);
+      r.slip_through_wall_before = best;
+      for (const std::vector<int>& run : runs) {
+        std::vector<int> trial = r.slips;
+        trial.insert(trial.end(), run.begin(), run.end());
+        std::vector<Keyframe> undone = UndoSlips(input, trial);
+        const int64_t through = ThroughWallBeams(undone, poses_of(undone), grid, o.slip_beam_step);
+        if (through < best) {
+          best = through;
+          r.slips = std::move(trial);
+          corrected = std::move(undone);
+        } else {
+          r.slips_kept += static_cast<int>(run.size());
         }
-        corrected[k].pose_map_robot = corrected[k - 1].pose_map_robot * step;
       }
+      r.slip_through_wall_after = best;
     }
   }
   const std::vector<Keyframe>& kf = r.slips.empty() ? input : corrected;

@@ -26,8 +26,14 @@
 // the choice a graph with odometry edges and a robust kernel on the
 // filter's would make (Sunderhauf & Protzel 2012, switchable constraints;
 // Agarwal et al. 2013, dynamic covariance scaling), without their cost.
-// The filter's own loop closures do not look like this: its surviving
-// lineage is the one whose past was already right when the loop closed.
+// But a filter that closes a loop itself by pulling its particles onto the
+// old map in one update leaves the same kind of step, and that one is
+// right (nearest-frontier seed 4: 0.25 m short of the odometry, onto the
+// truth). So each run of such steps is a hypothesis, undone only if the
+// map rendered with it undone has fewer beams through its own walls (the
+// double walls a misplaced stretch leaves where it revisits mapped
+// ground); on the hospital runs this kept seed 4's step and undid seed
+// 28's.
 //
 // The graph:
 //   * nodes: the keyframes, the best particle's trajectory at its filter
@@ -151,6 +157,11 @@ struct LaserGraphOptions {
   // loop-closure search (see SmoothLaserGraph). <= 0: off.
   double slip_gate_chi2 = 15.14;  // chi^2(1) at 1 - 1e-4
   double slip_min_step_m = 0.2;
+  // Slipped steps at most this many keyframes apart are one run, undone or
+  // kept together: undone only if the map then has fewer beams through its
+  // walls (see SmoothLaserGraph); every slip_beam_step-th beam counts.
+  int slip_merge_keyframes = 5;
+  int slip_beam_step = 4;
   std::array<double, 4> slip_motion_alphas{0.01, 0.0025, 0.01, 0.0025};
 
   // Loop-closure candidates.
@@ -292,15 +303,18 @@ struct LoopClosure {
 };
 
 struct LaserGraphResult {
-  std::vector<Pose2> poses;           // per keyframe, the solution
-  std::vector<int> slips;             // keyframes k whose step from k-1 was the odometry's
-  std::vector<LoopClosure> closures;  // found closures (accepted or rejected by the test)
-  int attempts = 0;                   // loop-closure candidates searched
-  int refused_score = 0;              // refused by the matcher: score or matched fraction
-  int refused_ambiguous = 0;          // refused by the matcher: not unique
-  int refused_reciprocal = 0;         // the two ways disagreed
-  int refused_unsupported = 0;        // novel, but no nearby novel closure agreed
-  int agreed = 0;                     // found, and the filter's trajectory already satisfied them
+  std::vector<Pose2> poses;  // per keyframe, the solution
+  std::vector<int> slips;    // keyframes k whose step from k-1 was the odometry's
+  int slips_kept = 0;        // steps that looked like slips, kept: undoing them made the map worse
+  int64_t slip_through_wall_before = 0;  // beams through walls, the filter's trajectory
+  int64_t slip_through_wall_after = 0;   // ... with the slips undone (0: no slip candidate)
+  std::vector<LoopClosure> closures;     // found closures (accepted or rejected by the test)
+  int attempts = 0;                      // loop-closure candidates searched
+  int refused_score = 0;                 // refused by the matcher: score or matched fraction
+  int refused_ambiguous = 0;             // refused by the matcher: not unique
+  int refused_reciprocal = 0;            // the two ways disagreed
+  int refused_unsupported = 0;           // novel, but no nearby novel closure agreed
+  int agreed = 0;  // found, and the filter's trajectory already satisfied them
   int accepted = 0;
   int rejected_inconsistent = 0;
   smoother::SmootherSummary solve;

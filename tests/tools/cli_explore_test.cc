@@ -232,14 +232,17 @@ TEST(CliExplore, LaserGraphReEstimatesTheTrajectoryAndKeepsItsCounts) {
   EXPECT_EQ(g["visits_per_attempt"].get<int>(),
             laser_graph::LaserGraphOptions{}.max_visits_per_attempt);
   // The cameras again, from the EKF fixed on the corrected trajectory: the
-  // same detections; without a novel closure or a slip, the run's own
-  // cameras. This 10-particle run slips once along the ring (measured: the
-  // largest pose error 2.72 -> 2.51 m with it undone, cameras 0.66 ->
-  // 0.52 m).
+  // same detections; without a novel closure or an undone slip, the run's
+  // own cameras. This 10-particle run has one step that looks like a slip
+  // along the ring; undone, its map has no fewer beams through walls, so
+  // it is kept (slips_kept; undoing it would have taken the largest pose
+  // error from 2.72 to 2.51 m: the test is conservative).
   EXPECT_TRUE(std::filesystem::exists(out + "/cameras_smoothed.yaml"));
   EXPECT_EQ(g["cameras_mapped"].get<int>(), s["cameras_mapped"].get<int>());
   EXPECT_GT(g["cameras_mapped"].get<int>(), 0);
   ASSERT_TRUE(g["slips"].is_number_integer()) << g.dump();
+  EXPECT_GE(g["slips_kept"].get<int>(), 0);
+  EXPECT_LE(g["slip_through_wall_after"].get<int>(), g["slip_through_wall_before"].get<int>());
   EXPECT_LE(g["max_pose_error_m"].get<double>(), g["max_pose_error_before_m"].get<double>());
   if (g["slips"].get<int>() > 0) {
     EXPECT_LT(g["camera_median_error_m"].get<double>(), s["camera_median_error_m"].get<double>());

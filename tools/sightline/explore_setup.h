@@ -41,6 +41,9 @@ inline std::vector<camnet::NetworkCamera> NetworkCameras(const World& world) {
 // made).
 inline nlohmann::json LaserGraphCounts(const laser_graph::LaserGraphResult& g) {
   return {{"slips", g.slips.size()},
+          {"slips_kept", g.slips_kept},
+          {"slip_through_wall_before", g.slip_through_wall_before},
+          {"slip_through_wall_after", g.slip_through_wall_after},
           {"attempts", g.attempts},
           {"accepted", g.accepted},
           {"agreed", g.agreed},

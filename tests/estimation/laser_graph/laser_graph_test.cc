@@ -225,6 +225,10 @@ TEST(LaserGraph, UndoesASlipAlongTheCorridorByTheOdometry) {
   // error. Measured: largest error 0.75 -> 0.03 m (RMS 0.02 m).
   EXPECT_EQ(r.slips, (std::vector<int>{static_cast<int>(from), static_cast<int>(from + 1),
                                        static_cast<int>(from + 2)}));
+  EXPECT_EQ(r.slips_kept, 0);
+  // Undone, the stretch after the slip lies on the lobby mapped before it:
+  // fewer beams pass through the map's walls.
+  EXPECT_LT(r.slip_through_wall_after, r.slip_through_wall_before);
   const Errors after = ErrorsAgainst(truth, r.poses);
   EXPECT_LT(after.max_m, 0.1) << "before " << before.max_m;
   // Without the slip test nothing bridges it: measured, 0.75 m off still
@@ -240,6 +244,31 @@ TEST(LaserGraph, UndoesASlipAlongTheCorridorByTheOdometry) {
   small = Slipped(small, from, Pose2(0.0, 0.1, 0.0));
   const LaserGraphResult s = SmoothLaserGraph(small, grid::GridOptions(), LaserGraphOptions());
   EXPECT_TRUE(s.slips.empty());
+}
+
+TEST(LaserGraph, KeepsAStepThatClosedTheLoopOnTheOldMap) {
+  // The other way a filter's step can leave its odometry: it had drifted
+  // 0.3 m ahead down the west corridor (ten steps each 3 cm long, within
+  // the motion model), then one update matched the mapped corridor and
+  // pulled the particles back onto it, a loop the filter closed itself
+  // (nearest-frontier seed 4 did this: 0.25 m short of the odometry, and
+  // right). That step looks like a slip, but undoing it would put
+  // everything after it 0.3 m off the map seen before; the map with it
+  // undone has more beams through its walls, so it is kept.
+  const RunLog log = HospitalDrive();
+  const std::vector<Keyframe> truth = TrueKeyframes(log);
+  const size_t from = WestCorridorKeyframe(truth);
+  ASSERT_GT(from, 0u);
+  std::vector<Keyframe> drifted = truth;
+  for (size_t k = from; k < from + 10; ++k) drifted = Slipped(drifted, k, Pose2(0.0, -0.03, 0.0));
+  drifted = Slipped(drifted, from + 10, Pose2(0.0, 0.3, 0.0));
+  const LaserGraphResult r = SmoothLaserGraph(drifted, grid::GridOptions(), LaserGraphOptions());
+  EXPECT_TRUE(r.slips.empty());
+  EXPECT_EQ(r.slips_kept, 1);
+  EXPECT_EQ(r.slip_through_wall_after, r.slip_through_wall_before);
+  // After the pull the trajectory is the truth again.
+  EXPECT_LT((truth.back().pose_map_robot.translation() - r.poses.back().translation()).norm(),
+            0.05);
 }
 
 // The hospital demo drive with the world's camera network: a camera seen
