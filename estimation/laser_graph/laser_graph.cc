@@ -85,12 +85,15 @@ struct Attempt {
 };
 
 // How many beams of the keyframes' scans (every beam_step-th) pass through
-// a wall of the map rendered from them all at 'poses', short of their own
+// a wall of the map rendered from them all at their poses, short of their own
 // end: the double walls a wrongly placed stretch of trajectory leaves where
 // it revisits mapped ground (a map consistency measure as in the
 // "through-wall" test of GMapping's likelihood, here over the whole map).
-int64_t ThroughWallBeams(const std::vector<Keyframe>& kf, const std::vector<Pose2>& poses,
-                         const grid::GridOptions& grid, int beam_step) {
+int64_t ThroughWallBeams(const std::vector<Keyframe>& kf, const grid::GridOptions& grid,
+                         int beam_step) {
+  std::vector<Pose2> poses;
+  poses.reserve(kf.size());
+  for (const Keyframe& f : kf) poses.push_back(f.pose_map_robot);
   const grid::OccupancyGrid map = RenderMap(kf, poses, grid);
   GridGeometry g;
   g.resolution_m = grid.resolution_m;
@@ -472,19 +475,13 @@ LaserGraphResult SmoothLaserGraph(const std::vector<Keyframe>& input, const grid
       runs.back().push_back(k);
     }
     if (!runs.empty()) {
-      std::vector<Pose2> poses;
-      const auto poses_of = [&](const std::vector<Keyframe>& v) {
-        poses.clear();
-        for (const Keyframe& f : v) poses.push_back(f.pose_map_robot);
-        return poses;
-      };
-      int64_t best = ThroughWallBeams(input, poses_of(input), grid, o.slip_beam_step);
+      int64_t best = ThroughWallBeams(input, grid, o.slip_beam_step);
       r.slip_through_wall_before = best;
       for (const std::vector<int>& run : runs) {
         std::vector<int> trial = r.slips;
         trial.insert(trial.end(), run.begin(), run.end());
         std::vector<Keyframe> undone = UndoSlips(input, trial);
-        const int64_t through = ThroughWallBeams(undone, poses_of(undone), grid, o.slip_beam_step);
+        const int64_t through = ThroughWallBeams(undone, grid, o.slip_beam_step);
         if (through < best) {
           best = through;
           r.slips = std::move(trial);
