@@ -104,6 +104,16 @@ std::vector<Pose2> PathWaypoints(const std::vector<Pose2>& poses, double max_len
   return out;
 }
 
+void FollowPlan(const std::vector<Pose2>& plan, bool final_yaw,
+                const std::function<Pose2()>& estimate, sim::Simulator* sim) {
+  for (size_t i = 0; i < plan.size(); ++i) {
+    const Pose2 correction = sim->true_pose() * estimate().Inverse();
+    Waypoint w{(correction * plan[i]).translation(), std::nullopt};
+    if (final_yaw && i + 1 == plan.size()) w.yaw_rad = (correction * plan[i]).yaw;
+    sim->DriveToWaypoint(w, i, plan.size());
+  }
+}
+
 TruthScorer::TruthScorer(const World& world) : world_(world) {
   const OccupancyMap& m = world.map;
   if (m.empty()) throw InputError("world '" + world.name + "': empty map");
@@ -290,24 +300,24 @@ LoopResult RunExploration(const World& world, sim::Simulator* sim, Explorer* exp
       break;
     }
     const CandidateAction& a = *d.choice();
-    // The plan, moved by the estimate error, as the simulator's waypoints.
-    const Pose2 correction = sim->true_pose() * explorer->EstimatedPose().Inverse();
-    std::vector<Waypoint> waypoints;
-    for (const Pose2& w : PathWaypoints(a.path.poses_map_robot, options.max_execution_m,
-                                        options.waypoint_tolerance_m, options.waypoint_spacing_m)) {
-      const Pose2 t = correction * w;
-      waypoints.push_back({t.translation(), std::nullopt});
-    }
-    // The plan's final heading (an exploration action faces its frontier).
-    if (!waypoints.empty() && a.path.LengthM() <= options.max_execution_m) {
-      waypoints.back().yaw_rad = (correction * a.path.poses_map_robot.back()).yaw;
-    }
+    // The plan's waypoints in the estimated map frame, and its final heading
+    // (an exploration action faces its frontier) when it is driven whole.
+    const std::vector<Pose2> plan =
+        PathWaypoints(a.path.poses_map_robot, options.max_execution_m, options.waypoint_tolerance_m,
+                      options.waypoint_spacing_m);
+    const bool final_yaw = !plan.empty() && a.path.LengthM() <= options.max_execution_m;
     const double distance_before = sim->distance_travelled_m();
     const double yaw_before = sim->true_pose().yaw;
     bool failed = false, refused = false, moved = false;
     try {
       try {
-        sim->DrivePath(waypoints);
+        FollowPlan(
+            plan, final_yaw,
+            [&] {
+              Feed(sim->log(), &next, explorer);
+              return explorer->EstimatedPose();
+            },
+            sim);
       } catch (const InputError& e) {
         failed = true;  // the segment was refused; what was driven stays
         record.execution_error = e.what();

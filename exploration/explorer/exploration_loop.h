@@ -1,10 +1,11 @@
 // The online loop in simulation: simulator -> filters -> strategy -> path ->
 // simulator, until the strategy says done or a limit is hit. The chosen path
 // is planned in the estimated map frame; the simulated robot follows it
-// relative to where it believes it is (the plan is moved by the current
-// estimate error, as a path-following controller on the estimate would), so
-// a wrong estimate can drive it into a wall: the simulator refuses that
-// segment, the goal is reported unreachable and the loop decides again.
+// relative to where it believes it is (each waypoint is moved by the
+// estimate error when the robot sets out for it, as a path-following
+// controller on the estimate would), so a wrong estimate can drive it into a
+// wall: the simulator refuses that segment, the goal is reported unreachable
+// and the loop decides again.
 #ifndef SIGHTLINE_EXPLORATION_EXPLORER_EXPLORATION_LOOP_H_
 #define SIGHTLINE_EXPLORATION_EXPLORER_EXPLORATION_LOOP_H_
 
@@ -103,9 +104,10 @@ struct LoopOptions {
   int max_consecutive_failures = 20;
   // The simulated robot drives straight between waypoints that follow the
   // plan this closely (a chord that cuts a corner can touch a wall the plan
-  // kept clear of), at most waypoint_spacing_m apart (the plan is moved by
-  // the estimate error at its start, so a heading error swings the far end
-  // of a long chord sideways: short chords fail late and leave progress).
+  // kept clear of), at most waypoint_spacing_m apart (each is moved by the
+  // estimate error when the robot sets out for it, so a heading error swings
+  // the far end of a long chord sideways: short chords fail late and leave
+  // progress).
   double waypoint_tolerance_m = 0.02;
   double waypoint_spacing_m = 1.0;
   // When the simulator refuses a plan's first segment (the map puts a wall
@@ -135,6 +137,20 @@ struct LoopResult {
 // included, the last one (of the first max_length_m, at least one step) is.
 std::vector<Pose2> PathWaypoints(const std::vector<Pose2>& poses, double max_length_m,
                                  double tolerance_m, double max_spacing_m);
+
+// Drives 'plan' (waypoints in the estimated map frame, PathWaypoints) as a
+// path-following controller on the estimate: before each waypoint it asks
+// 'estimate' for the robot's estimated pose now (the loop feeds the filters
+// everything sensed so far there) and drives to the waypoint moved by the
+// estimate error then, true pose * estimate^-1, so the robot follows the
+// map where it is rather than the map where it set out (moving the whole
+// plan by the error at its start drove the far end of long hospital plans
+// by the map's inconsistency along them: 16 refused segments per run, most
+// after 5-40 m of progress). With final_yaw the last waypoint's heading is
+// driven to as well. Throws what Simulator::DriveToWaypoint throws; what was
+// driven stays driven.
+void FollowPlan(const std::vector<Pose2>& plan, bool final_yaw,
+                const std::function<Pose2()>& estimate, sim::Simulator* sim);
 
 LoopResult RunExploration(const World& world, sim::Simulator* simulator, Explorer* explorer,
                           const LoopOptions& options);

@@ -285,19 +285,20 @@ void Simulator::CheckSegment(const Eigen::Vector2d& to, size_t index, size_t cou
 }
 
 void Simulator::DrivePath(const std::vector<Waypoint>& waypoints) {
-  for (size_t i = 0; i < waypoints.size(); ++i) {
-    const Waypoint& wp = waypoints[i];
-    CheckSegment(wp.position_m, i, waypoints.size());
-    if (wp.yaw_rad && !std::isfinite(*wp.yaw_rad)) {
-      throw InputError("waypoint " + std::to_string(i + 1) + ": yaw is not finite");
-    }
-    const Eigen::Vector2d d = wp.position_m - pose_map_robot_.translation();
-    if (d.norm() > options_.waypoint_tolerance_m) {
-      TurnTo(std::atan2(d.y(), d.x()));
-      DriveTo(wp.position_m);
-    }
-    if (wp.yaw_rad) TurnTo(*wp.yaw_rad);
+  for (size_t i = 0; i < waypoints.size(); ++i) DriveToWaypoint(waypoints[i], i, waypoints.size());
+}
+
+void Simulator::DriveToWaypoint(const Waypoint& wp, size_t index, size_t count) {
+  CheckSegment(wp.position_m, index, count);
+  if (wp.yaw_rad && !std::isfinite(*wp.yaw_rad)) {
+    throw InputError("waypoint " + std::to_string(index + 1) + ": yaw is not finite");
   }
+  const Eigen::Vector2d d = wp.position_m - pose_map_robot_.translation();
+  if (d.norm() > options_.waypoint_tolerance_m) {
+    TurnTo(std::atan2(d.y(), d.x()));
+    DriveTo(wp.position_m);
+  }
+  if (wp.yaw_rad) TurnTo(*wp.yaw_rad);
 }
 
 void Simulator::TurnTo(double yaw_rad) {

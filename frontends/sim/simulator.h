@@ -46,6 +46,10 @@ class Simulator {
   // closer than the robot radius to an obstacle; the messages up to that
   // point stay in the log.
   void DrivePath(const std::vector<Waypoint>& waypoints);
+  // One step of DrivePath: to 'waypoint' (then to its yaw, if any); errors
+  // name it as waypoint index + 1 of count. A driver that corrects each
+  // waypoint by its latest estimate (a path-following controller) calls this.
+  void DriveToWaypoint(const Waypoint& waypoint, size_t index = 0, size_t count = 1);
 
   const Pose2& true_pose() const { return pose_map_robot_; }
   const Pose2& odometry_pose() const { return pose_odom_robot_; }

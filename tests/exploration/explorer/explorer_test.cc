@@ -336,6 +336,55 @@ TEST(PathWaypoints, FollowAnArcAndAStraightWithinTheTolerance) {
   }
 }
 
+// The estimated map's corridor is slanted by 5 cm per metre against the true
+// one (drift mapped in), and the filter, localized on that map, reports the
+// robot that much to the side of where it truly is. A plan along the
+// estimated corridor's centre line, moved by the estimate error where the
+// robot sets out for each waypoint, stays within a few centimetres of the
+// true centre line; moved by the error at its start only, its far end runs
+// 0.9 m sideways, into the wall.
+TEST(FollowPlan, MovesEachWaypointByTheEstimateErrorWhenTheRobotSetsOutForIt) {
+  const World world = io::ReadWorldFile(testing::DataPath("worlds/corridor/world.yaml"));
+  const Eigen::Vector2d s = world.start_pose_map_robot.translation();
+  const double slope = 0.05;
+  const auto estimated = [&](const Pose2& truth) {
+    return Pose2(truth.x, truth.y + slope * (truth.x - s.x()), truth.yaw);
+  };
+  std::vector<Pose2> plan;
+  for (int k = 1; k <= 18; ++k) plan.push_back(estimated(Pose2(s.x() + k, s.y(), 0.0)));
+  plan.back().yaw = M_PI / 2;
+
+  sim::Simulator sim(world, {}, 5);
+  int calls = 0;
+  FollowPlan(
+      plan, true,
+      [&] {
+        ++calls;
+        return estimated(sim.true_pose());
+      },
+      &sim);
+  EXPECT_EQ(calls, static_cast<int>(plan.size()));
+  EXPECT_NEAR(sim.true_pose().x, s.x() + 18.0, 1e-6);
+  EXPECT_NEAR(sim.true_pose().y, s.y() + slope, 1e-6);  // the last metre's slant only
+  EXPECT_NEAR(sim.true_pose().yaw, M_PI / 2, 1e-6);
+  double widest = 0.0;
+  for (const TruePose& t : sim.log().true_poses) {
+    widest = std::max(widest, std::abs(t.pose_map_robot.y - s.y()));
+  }
+  EXPECT_LE(widest, slope + 1e-6);
+
+  // The error at the start for the whole plan (the estimate never updates).
+  sim::Simulator fixed(world, {}, 5);
+  const Pose2 at_start = estimated(fixed.true_pose());
+  EXPECT_TRUE(testing::ThrowsInputError(
+      [&] {
+        FollowPlan(
+            plan, true, [&] { return at_start; }, &fixed);
+      },
+      {"leaves free space"}));
+  EXPECT_GT(fixed.true_pose().x, s.x() + 3.0);  // what was driven stays driven
+}
+
 TEST(TruthScorer, ScoresCameraPosesFromAnySourceByIdAgainstTheWorld) {
   const World world = io::ReadWorldFile(testing::DataPath("worlds/corridor/world.yaml"));
   ASSERT_GE(world.cameras.size(), 2u);
