@@ -46,6 +46,7 @@ void Feed(const RunLog& log, size_t* next, Explorer* explorer) {
 double Retreat(double distance_m, sim::Simulator* sim, size_t* cursor) {
   const std::vector<TruePose>& truth = sim->log().true_poses;
   std::vector<Waypoint> back;
+  std::vector<size_t> at;  // the log index of each of 'back'
   double along = 0.0;
   Eigen::Vector2d last = sim->true_pose().translation();
   size_t i = std::min(*cursor, truth.size());
@@ -57,11 +58,17 @@ double Retreat(double distance_m, sim::Simulator* sim, size_t* cursor) {
     along += step;
     last = p;
     back.push_back({p, std::nullopt});
+    at.push_back(i);
   }
-  *cursor = i;
+  // The next retreat goes on from the last place this one reached (not from
+  // where its list ended: a refused retreat did not get there).
+  if (back.empty()) *cursor = i;
   const double before = sim->distance_travelled_m();
   try {
-    sim->DrivePath(back);
+    for (size_t k = 0; k < back.size(); ++k) {
+      sim->DriveToWaypoint(back[k], k, back.size());
+      *cursor = at[k];
+    }
   } catch (const InputError&) {
     // What was driven stays.
   }
@@ -309,6 +316,7 @@ LoopResult RunExploration(const World& world, sim::Simulator* sim, Explorer* exp
     const double distance_before = sim->distance_travelled_m();
     const double yaw_before = sim->true_pose().yaw;
     bool failed = false, refused = false, moved = false;
+    double backed = -1.0;  // metres the retreat drove (-1: none tried)
     try {
       try {
         FollowPlan(
@@ -335,7 +343,7 @@ LoopResult RunExploration(const World& world, sim::Simulator* sim, Explorer* exp
       }
       if (moved) retreat_cursor = std::numeric_limits<size_t>::max();
       if (refused && !moved && options.retreat_m > 0.0) {
-        const double backed = Retreat(options.retreat_m, sim, &retreat_cursor);
+        backed = Retreat(options.retreat_m, sim, &retreat_cursor);
         Feed(sim->log(), &next, explorer);
         char note[64];
         std::snprintf(note, sizeof(note), "; backed up %.2f m the way it came", backed);
@@ -352,8 +360,12 @@ LoopResult RunExploration(const World& world, sim::Simulator* sim, Explorer* exp
       // A plan made with less than the robot's radius may be refused where
       // the robot cannot pass; its goal may still be reachable. A goal the
       // robot did not move towards at all is remembered either way (it is
-      // where the robot stands).
-      if (!(d.below_robot_radius && refused)) explorer->ReportUnreachable(a.goal);
+      // where the robot stands), and so is one whose plan was refused where
+      // the retreat could not back up either: the next decision would make
+      // the same plan from the same place (nearest-frontier seed 19 repeated
+      // one 20 times and gave up with 96 % explored).
+      const bool stuck = refused && !moved && backed >= 0.0 && backed < 0.05;
+      if (!(d.below_robot_radius && refused) || stuck) explorer->ReportUnreachable(a.goal);
       if (++failures >= options.max_consecutive_failures) {
         result.stop_reason = "the robot could not follow " + std::to_string(failures) +
                              " plans in a row (estimate far from the truth)";
