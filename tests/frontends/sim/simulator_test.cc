@@ -503,6 +503,29 @@ TEST(SimulatorTest, PathThroughAWallThrowsNamingTheWaypoint) {
       {"waypoint 1 of 1", "occupied"}));
 }
 
+// One waypoint at a time (a driver correcting each by its estimate) logs the
+// same drive as the whole path, and a refused one is named by its place in
+// the driver's plan.
+TEST(SimulatorTest, DrivingWaypointByWaypointIsDrivingThePath) {
+  const World world = Corridor();
+  const std::vector<Waypoint> path =
+      Path({{6.0, 1.0}, {6.0, 1.2}, {12.0, 1.2}, {12.0, 1.2}, {14.0, 0.8}});
+  Simulator whole(world, {}, 2), stepwise(world, {}, 2);
+  whole.DrivePath(path);
+  for (size_t i = 0; i < path.size(); ++i) stepwise.DriveToWaypoint(path[i], i, path.size());
+  ASSERT_EQ(whole.log().odometry.size(), stepwise.log().odometry.size());
+  ASSERT_EQ(whole.log().scans.size(), stepwise.log().scans.size());
+  EXPECT_EQ(whole.log().scans.back().ranges_m, stepwise.log().scans.back().ranges_m);
+  EXPECT_EQ(whole.true_pose().vector(), stepwise.true_pose().vector());
+  EXPECT_EQ(whole.distance_travelled_m(), stepwise.distance_travelled_m());
+  EXPECT_TRUE(ThrowsInputError(
+      [&] {
+        stepwise.DriveToWaypoint({{14.0, 5.0}, std::nullopt}, 6, 9);
+      },
+      {"waypoint 7 of 9", "(14.00, 5.00)", "leaves free space"}));
+  EXPECT_EQ(whole.true_pose().vector(), stepwise.true_pose().vector());  // refused: not moved
+}
+
 TEST(SimulatorTest, RejectsUnusableWorldsAndOptions) {
   World world = Corridor();
   world.start_pose_map_robot = Pose2(-0.1, 1.0, 0.0);  // in the end wall
