@@ -364,7 +364,7 @@ LoopResult RunExploration(const World& world, sim::Simulator* sim, Explorer* exp
       // the retreat could not back up either: the next decision would make
       // the same plan from the same place (nearest-frontier seed 19 repeated
       // one 20 times and gave up with 96 % explored).
-      const bool stuck = refused && !moved && backed >= 0.0 && backed < 0.05;
+      const bool stuck = backed >= 0.0 && backed < 0.05;  // a retreat was tried and got nowhere
       if (!(d.below_robot_radius && refused) || stuck) explorer->ReportUnreachable(a.goal);
       if (++failures >= options.max_consecutive_failures) {
         result.stop_reason = "the robot could not follow " + std::to_string(failures) +
